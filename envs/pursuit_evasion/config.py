@@ -1,0 +1,131 @@
+"""Scenario configuration: arena, agent speeds (Table 3 conditions), evader and reward constants.
+
+Every constant of the paper's environment is a field of :class:`ArenaConfig`, so a scenario is one
+immutable, hashable value that the pure simulator functions take as an argument (no global state).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+#: Table 3: (evader speed m/s, evader max turn rate rad/s) per condition; pursuers are 10 m/s, pi rad/s.
+CONDITIONS: dict[int, tuple[float, float]] = {
+    1: (10.0, 1.0 * math.pi),
+    2: (11.0, 1.1 * math.pi),
+    3: (12.5, 1.25 * math.pi),
+}
+
+REWARD_KINDS: tuple[str, ...] = ("encircle", "standard")
+
+
+@dataclass(frozen=True)
+class ArenaConfig:
+    """All constants of one pursuit-evasion scenario.
+
+    :param n_pursuers: number of pursuers N (>= 3 for the control circle).
+    :param arena_radius: radius of the circular arena centred at (0, 0), metres (paper 3.3: 70).
+    :param dt: simulation step, seconds (paper 3.1: 0.1).
+    :param max_steps: steps before truncation (Table 1: 2500 = 250 s).
+    :param agent_radius: radius of every agent disc, metres (paper 3.3: 2.5); capture distance = 2x.
+    :param pursuer_speed: constant linear speed of the pursuers, m/s (Table 3: 10).
+    :param pursuer_max_turn_rate: pursuers' max angular velocity, rad/s (Table 3: pi).
+    :param evader_speed: constant linear speed of the evader, m/s.
+    :param evader_max_turn_rate: evader's full-strength max angular velocity, rad/s.
+    :param evader_training_scale: factor on the evader's max turn rate (paper 3.3 trains with 0.5;
+        evaluation uses 1.0).
+    :param n_boundary_points: virtual Voronoi sites on the arena circle at angles 2*pi*k/K (paper 3.4).
+    :param w_c: weight of the evader-centring term P_r, eq. (9).
+    :param alpha: variable-aggression modifier of the closeness term, eq. (12).
+    :param c: constant offset of eq. (12); ``None`` means ``alpha * e`` (the largest closeness bonus),
+        which keeps the base reward <= 0 as the paper asks.
+    :param capture_bonus: reward added to every pursuer on capture (paper 3.5: 100).
+    """
+
+    n_pursuers: int = 3
+    arena_radius: float = 70.0
+    dt: float = 0.1
+    max_steps: int = 2500
+    agent_radius: float = 2.5
+    pursuer_speed: float = 10.0
+    pursuer_max_turn_rate: float = math.pi
+    evader_speed: float = 10.0
+    evader_max_turn_rate: float = math.pi
+    evader_training_scale: float = 1.0
+    n_boundary_points: int = 64
+    w_c: float = 1.0
+    alpha: float = 1.0
+    c: float | None = None
+    capture_bonus: float = 100.0
+
+    def __post_init__(self) -> None:
+        positive = {
+            "arena_radius": self.arena_radius,
+            "dt": self.dt,
+            "agent_radius": self.agent_radius,
+            "pursuer_speed": self.pursuer_speed,
+            "pursuer_max_turn_rate": self.pursuer_max_turn_rate,
+            "evader_speed": self.evader_speed,
+            "evader_max_turn_rate": self.evader_max_turn_rate,
+        }
+        for name, value in positive.items():
+            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        if not isinstance(self.n_pursuers, int) or self.n_pursuers < 3:
+            raise ValueError(f"n_pursuers must be an int >= 3 (the control circle needs 3), got {self.n_pursuers!r}")
+        if not isinstance(self.max_steps, int) or self.max_steps < 1:
+            raise ValueError(f"max_steps must be an int >= 1, got {self.max_steps!r}")
+        if not isinstance(self.n_boundary_points, int) or self.n_boundary_points < 3:
+            raise ValueError(f"n_boundary_points must be an int >= 3, got {self.n_boundary_points!r}")
+        if not (0.0 < self.evader_training_scale <= 1.0):
+            raise ValueError(f"evader_training_scale must be in (0, 1], got {self.evader_training_scale!r}")
+        if self.capture_distance >= self.arena_radius:
+            raise ValueError(
+                f"capture distance 2*agent_radius={self.capture_distance} must be < arena_radius={self.arena_radius}"
+            )
+        for name in ("w_c", "alpha", "capture_bonus"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+
+    @classmethod
+    def from_condition(cls, condition: int, **overrides: Any) -> ArenaConfig:
+        """The scenario of Table 3's condition 1, 2 or 3; ``overrides`` replace any field."""
+        if condition not in CONDITIONS:
+            raise ValueError(f"unknown condition {condition!r}; expected one of {sorted(CONDITIONS)}")
+        evader_speed, evader_turn = CONDITIONS[condition]
+        fields = {"evader_speed": evader_speed, "evader_max_turn_rate": evader_turn}
+        fields.update(overrides)
+        return cls(**fields)
+
+    def replace(self, **changes: Any) -> ArenaConfig:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def capture_distance(self) -> float:
+        """Centre distance at which a pursuer disc touches the evader disc."""
+        return 2.0 * self.agent_radius
+
+    @property
+    def max_distance(self) -> float:
+        """Delta_max of Table 2: the largest distance between two points of the arena."""
+        return 2.0 * self.arena_radius
+
+    @property
+    def max_pursuer_to_incircle(self) -> float:
+        """Delta_max(ic -> p_i) of Table 2: pursuers widely spread on the arena edge, incircle centre at the
+        middle, gives the arena radius."""
+        return self.arena_radius
+
+    @property
+    def reward_offset(self) -> float:
+        """The constant c of eq. (12)."""
+        return self.alpha * math.e if self.c is None else float(self.c)
+
+    @property
+    def evader_turn_rate(self) -> float:
+        """The evader's max turn rate in effect (after the training curriculum scale)."""
+        return self.evader_max_turn_rate * self.evader_training_scale

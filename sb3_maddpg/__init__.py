@@ -1,0 +1,1 @@
+"""Stable-Baselines3 plugin: MADDPG for multi-agent continuous control."""

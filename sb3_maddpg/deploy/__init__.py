@@ -1,0 +1,1 @@
+"""Hardware deployment: tracking, robot drivers, simulated fleet, control loop. Training never imports it."""
