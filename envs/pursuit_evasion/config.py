@@ -32,7 +32,7 @@ class ArenaConfig:
     :param agent_radius: radius of every agent disc, metres (paper 3.3: 2.5); capture distance = 2x.
     :param pursuer_speed: constant linear speed of the pursuers, m/s (Table 3: 10).
     :param pursuer_max_turn_rate: pursuers' max angular velocity, rad/s (Table 3: pi).
-    :param evader_speed: constant linear speed of the evader, m/s.
+    :param evader_speed: constant linear speed of the evader, m/s (0 gives a stationary target).
     :param evader_max_turn_rate: evader's full-strength max angular velocity, rad/s.
     :param evader_training_scale: factor on the evader's max turn rate (paper 3.3 trains with 0.5;
         evaluation uses 1.0).
@@ -67,7 +67,6 @@ class ArenaConfig:
             "agent_radius": self.agent_radius,
             "pursuer_speed": self.pursuer_speed,
             "pursuer_max_turn_rate": self.pursuer_max_turn_rate,
-            "evader_speed": self.evader_speed,
             "evader_max_turn_rate": self.evader_max_turn_rate,
         }
         for name, value in positive.items():
@@ -85,7 +84,7 @@ class ArenaConfig:
             raise ValueError(
                 f"capture distance 2*agent_radius={self.capture_distance} must be < arena_radius={self.arena_radius}"
             )
-        for name in ("w_c", "alpha", "capture_bonus"):
+        for name in ("w_c", "alpha", "capture_bonus", "evader_speed"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
@@ -129,3 +128,16 @@ class ArenaConfig:
     def evader_turn_rate(self) -> float:
         """The evader's max turn rate in effect (after the training curriculum scale)."""
         return self.evader_max_turn_rate * self.evader_training_scale
+
+
+def make_config(condition: int | None = 1, **overrides: Any) -> ArenaConfig:
+    """Scenario of a Table 3 condition (or the defaults with ``condition=None``) with field overrides;
+    an unknown field is an error that lists the accepted ones."""
+    fields = {f.name for f in dataclasses.fields(ArenaConfig)}
+    unknown = sorted(set(overrides) - fields)
+    if unknown:
+        raise ValueError(f"unknown scenario parameter(s) {unknown}; accepted: {sorted(fields)}")
+    overrides = {k: v for k, v in overrides.items() if v is not None or k == "c"}
+    if condition is None:
+        return ArenaConfig(**overrides)
+    return ArenaConfig.from_condition(condition, **overrides)

@@ -1,0 +1,239 @@
+"""The simulator core: pure batched step functions and the one stateful engine that all fronts wrap.
+
+The Gymnasium env, the PettingZoo env and the SB3 VecEnv each hold a :class:`PursuitEvasionSimulator` (of 1 or
+B arenas) and only translate its arrays to their API; no physics, reward or observation logic lives outside
+this module and the pure-function modules it calls.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from pursuit_evasion.config import REWARD_KINDS, ArenaConfig
+from pursuit_evasion.dynamics import step_unicycle
+from pursuit_evasion.evaders import EvaderFn, evader_context, make_evader
+from pursuit_evasion.geometry import control_circle, wrap_angle
+from pursuit_evasion.observations import observation_bounds, observe
+from pursuit_evasion.rewards import reward as compute_reward
+
+__all__ = [
+    "PursuitEvasionSimulator",
+    "StepResult",
+    "captured_mask",
+    "sample_start",
+    "simulate_step",
+    "validate_start",
+]
+
+
+def captured_mask(pursuer_xy: np.ndarray, evader_xy: np.ndarray, capture_distance: float) -> np.ndarray:
+    """``[B]`` whether any pursuer disc touches the evader disc (centre distance <= capture distance)."""
+    delta = pursuer_xy - evader_xy[:, None, :]
+    return np.any(delta[..., 0] ** 2 + delta[..., 1] ** 2 <= capture_distance**2, axis=1)
+
+
+def simulate_step(
+    config: ArenaConfig,
+    pursuer_poses: np.ndarray,
+    evader_pose: np.ndarray,
+    pursuer_turn: np.ndarray,
+    evader_turn: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Advance B arenas by one step: every agent moves with the command it chose from the same pre-step poses,
+    then capture is checked on the new positions.
+
+    :param pursuer_turn: ``[B, N]`` in [-1, 1] (times the pursuers' max turn rate).
+    :param evader_turn: ``[B]`` in [-1, 1] (times the evader's max turn rate in effect).
+    :return: new pursuer poses ``[B, N, 3]``, evader pose ``[B, 3]``, captured ``[B]``.
+    """
+    radius = config.arena_radius
+    pursuers = step_unicycle(
+        pursuer_poses, pursuer_turn, config.pursuer_speed, config.pursuer_max_turn_rate, config.dt, radius
+    )
+    evader = step_unicycle(evader_pose, evader_turn, config.evader_speed, config.evader_turn_rate, config.dt, radius)
+    return pursuers, evader, captured_mask(pursuers[..., :2], evader[:, :2], config.capture_distance)
+
+
+def _uniform_in_disc(rng: np.random.Generator, radius: float, size: int) -> np.ndarray:
+    r = radius * np.sqrt(rng.random(size))
+    theta = rng.uniform(-np.pi, np.pi, size)
+    return np.stack([r * np.cos(theta), r * np.sin(theta)], axis=-1)
+
+
+def sample_start(rng: np.random.Generator, config: ArenaConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Random start of one arena: every agent uniform over the disc (its own disc inside the arena), headings
+    uniform; pursuers that would start within capture distance of the evader are drawn again.
+
+    :return: pursuer poses ``[N, 3]``, evader pose ``[3]``.
+    """
+    inner = config.arena_radius - config.agent_radius
+    evader = np.concatenate([_uniform_in_disc(rng, inner, 1)[0], [rng.uniform(-np.pi, np.pi)]])
+    pursuers = np.empty((config.n_pursuers, 3))
+    for i in range(config.n_pursuers):
+        while True:
+            xy = _uniform_in_disc(rng, inner, 1)[0]
+            if np.hypot(*(xy - evader[:2])) > config.capture_distance:
+                break
+        pursuers[i] = [xy[0], xy[1], rng.uniform(-np.pi, np.pi)]
+    return pursuers, evader
+
+
+def validate_start(options: Mapping[str, Any], config: ArenaConfig) -> tuple[np.ndarray, np.ndarray] | None:
+    """Exact start poses from ``reset(options={"pursuers": [N, 3], "evader": [3]})``; ``None`` if not given."""
+    unknown = set(options) - {"pursuers", "evader"}
+    if unknown:
+        # Other libraries' test suites pass arbitrary options, so these only warn; a typo still shows.
+        warnings.warn(f"ignoring unknown reset options {sorted(unknown)}; known: 'pursuers', 'evader'", stacklevel=3)
+        options = {k: v for k, v in options.items() if k not in unknown}
+    if not options:
+        return None
+    if set(options) != {"pursuers", "evader"}:
+        raise ValueError("reset options must give both 'pursuers' (array [N, 3]) and 'evader' (array [3])")
+    pursuers = np.asarray(options["pursuers"], dtype=np.float64)
+    evader = np.asarray(options["evader"], dtype=np.float64)
+    if pursuers.shape != (config.n_pursuers, 3):
+        raise ValueError(f"options['pursuers'] must have shape ({config.n_pursuers}, 3), got {pursuers.shape}")
+    if evader.shape != (3,):
+        raise ValueError(f"options['evader'] must have shape (3,), got {evader.shape}")
+    for name, poses in (("pursuers", pursuers), ("evader", evader[None])):
+        if not np.all(np.isfinite(poses)):
+            raise ValueError(f"options[{name!r}] must be finite, got {poses.tolist()}")
+        radius = np.hypot(poses[:, 0], poses[:, 1])
+        if np.any(radius > config.arena_radius):
+            raise ValueError(
+                f"options[{name!r}] has a position outside the arena (radius {radius.max():.3f} m > "
+                f"{config.arena_radius} m)"
+            )
+    pursuers[:, 2] = wrap_angle(pursuers[:, 2])
+    evader[2] = wrap_angle(evader[2])
+    return pursuers, evader
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """What one batched step returns.
+
+    :param observations: float32 ``[B, N, obs_dim]`` after the step.
+    :param rewards: float32 ``[B, N]`` per-pursuer rewards.
+    :param terminated: ``[B]`` captured.
+    :param truncated: ``[B]`` time limit reached without capture.
+    :param control_circle: ``[B, 3]`` centre x, y and radius after the step.
+    """
+
+    observations: np.ndarray
+    rewards: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    control_circle: np.ndarray
+
+
+class PursuitEvasionSimulator:
+    """B pursuit-evasion arenas stepped together (the state; the physics is in pure functions).
+
+    :param config: the scenario.
+    :param reward: ``"encircle"`` (eqs. 9-13) or ``"standard"`` (the baseline's reward and observation).
+    :param evader: a registered evader name or a callable (see :mod:`pursuit_evasion.evaders`).
+    :param n_arenas: number of arenas B.
+    """
+
+    def __init__(
+        self,
+        config: ArenaConfig,
+        reward: str = "encircle",
+        evader: str | EvaderFn = "voronoi",
+        n_arenas: int = 1,
+    ) -> None:
+        if reward not in REWARD_KINDS:
+            raise ValueError(f"unknown reward {reward!r}; expected one of {list(REWARD_KINDS)}")
+        if not isinstance(n_arenas, int | np.integer) or n_arenas < 1:
+            raise ValueError(f"n_arenas must be an int >= 1, got {n_arenas!r}")
+        self.config = config
+        self.reward_kind = reward
+        self.evader_fn = make_evader(evader)
+        self.evader_ctx = evader_context(config)
+        self.n_arenas = int(n_arenas)
+        self.obs_low, self.obs_high = observation_bounds(reward, config.n_pursuers)
+        n = config.n_pursuers
+        self.pursuers = np.zeros((self.n_arenas, n, 3))
+        self.evader = np.zeros((self.n_arenas, 3))
+        self.evader[:, 0] = 0.5 * config.arena_radius  # valid placeholder until reset
+        self.pursuers[:, :, 0] = -0.5 * config.arena_radius
+        self.pursuers[:, :, 1] = np.linspace(-10.0, 10.0, n)
+        self.steps = np.zeros(self.n_arenas, dtype=np.int64)
+        self.captured = np.zeros(self.n_arenas, dtype=bool)
+
+    @property
+    def obs_dim(self) -> int:
+        """Per-pursuer observation size."""
+        return self.obs_low.shape[1]
+
+    def reset_arenas(
+        self,
+        indices: Sequence[int] | np.ndarray,
+        rngs: Sequence[np.random.Generator],
+        options: Sequence[Mapping[str, Any] | None] | None = None,
+    ) -> None:
+        """Start new episodes in some arenas, each from its own generator (or exact poses in ``options``)."""
+        for k, index in enumerate(indices):
+            start = validate_start(options[k] or {}, self.config) if options is not None else None
+            pursuers, evader = sample_start(rngs[k], self.config) if start is None else start
+            self.pursuers[index] = pursuers
+            self.evader[index] = evader
+            self.steps[index] = 0
+            self.captured[index] = False
+
+    def circle(self) -> tuple[np.ndarray, np.ndarray]:
+        """Control circle of every arena: centre ``[B, 2]``, radius ``[B]``."""
+        return control_circle(self.pursuers[..., :2])
+
+    def observe(self, circle: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """Observations ``[B, N, obs_dim]`` of the current state."""
+        return observe(self.reward_kind, self.pursuers, self.evader, self.config, circle)
+
+    def evader_turn(self) -> np.ndarray:
+        """The evader's turn command ``[B]`` from the current poses."""
+        turn = np.asarray(self.evader_fn(self.evader, self.pursuers, self.evader_ctx), dtype=np.float64)
+        if turn.shape != (self.n_arenas,):
+            raise ValueError(f"the evader returned shape {turn.shape}; expected ({self.n_arenas},) turn commands")
+        return np.clip(np.nan_to_num(turn), -1.0, 1.0)
+
+    def step(self, pursuer_turn: np.ndarray) -> StepResult:
+        """Step every arena with pursuer turn commands ``[B, N]`` (clipped to [-1, 1])."""
+        pursuer_turn = np.asarray(pursuer_turn, dtype=np.float64)
+        expected = (self.n_arenas, self.config.n_pursuers)
+        if pursuer_turn.shape != expected:
+            raise ValueError(f"pursuer turn commands must have shape {expected}, got {pursuer_turn.shape}")
+        if not np.all(np.isfinite(pursuer_turn)):
+            raise ValueError(f"pursuer turn commands must be finite, got {pursuer_turn.tolist()}")
+        evader_turn = self.evader_turn()
+        self.pursuers, self.evader, self.captured = simulate_step(
+            self.config, self.pursuers, self.evader, pursuer_turn, evader_turn
+        )
+        self.steps += 1
+        circle = self.circle()
+        rewards = compute_reward(
+            self.reward_kind, self.pursuers[..., :2], self.evader[:, :2], circle, self.captured, self.config
+        )
+        truncated = (self.steps >= self.config.max_steps) & ~self.captured
+        return StepResult(
+            observations=self.observe(circle),
+            rewards=rewards.astype(np.float32),
+            terminated=self.captured.copy(),
+            truncated=truncated,
+            control_circle=np.concatenate([circle[0], circle[1][:, None]], axis=1),
+        )
+
+    def info(self, index: int, rewards: np.ndarray, circle: np.ndarray) -> dict[str, Any]:
+        """The Gymnasium ``info`` of one arena after a step."""
+        return {
+            "agent_rewards": rewards[index].astype(np.float32),
+            "is_success": bool(self.captured[index]),
+            "pursuer_poses": self.pursuers[index].copy(),
+            "evader_pose": self.evader[index].copy(),
+            "control_circle": circle[index].copy(),
+        }

@@ -1,0 +1,83 @@
+"""Scripted pursuer policies: pure functions of the poses, ``policy(pursuer_poses [B, N, 3], evader_pose [B, 3],
+config) -> turn [B, N]`` in [-1, 1]. Baselines for every result table, and the stand-in for a learned policy
+in hardware tests."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from pursuit_evasion.config import ArenaConfig
+from pursuit_evasion.geometry import wrap_angle
+
+__all__ = [
+    "SCRIPTED_POLICIES",
+    "PursuerPolicyFn",
+    "encircle",
+    "make_scripted_policy",
+    "pure_pursuit",
+    "steer",
+]
+
+PursuerPolicyFn = Callable[[np.ndarray, np.ndarray, ArenaConfig], np.ndarray]
+
+
+def steer(poses: np.ndarray, target_xy: np.ndarray, max_turn_rate: float, dt: float) -> np.ndarray:
+    """Turn command towards a target point: ``clip(heading_error / (max_turn_rate * dt), -1, 1)``."""
+    delta = target_xy - poses[..., :2]
+    error = wrap_angle(np.arctan2(delta[..., 1], delta[..., 0]) - poses[..., 2])
+    return np.clip(error / (max_turn_rate * dt), -1.0, 1.0)
+
+
+def pure_pursuit(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
+    """Every pursuer turns straight toward the evader's current position."""
+    target = np.broadcast_to(evader_pose[:, None, :2], pursuer_poses[..., :2].shape)
+    return steer(pursuer_poses, target, config.pursuer_max_turn_rate, config.dt)
+
+
+def encircle(
+    pursuer_poses: np.ndarray,
+    evader_pose: np.ndarray,
+    config: ArenaConfig,
+    wide_radius: float | None = None,
+) -> np.ndarray:
+    """Geometric encircling: pursuers hold evenly spaced slots on a circle around the evader that shrinks as
+    their spread around it becomes even, then close in.
+
+    Slots follow the pursuers' angular order around the evader (no crossings); the slot ring is rotated to the
+    circular mean of the pursuers' angular offsets from evenly spaced slots. The ring radius goes from
+    ``wide_radius`` (default: three of the evader's turning diameters) when the largest angular gap is twice
+    the even one, down to half the capture distance when the spread is even.
+
+    :param wide_radius: radius of the ring while the spread is uneven (m).
+    """
+    n_pursuers = pursuer_poses.shape[1]
+    rel = pursuer_poses[..., :2] - evader_pose[:, None, :2]
+    angle = np.arctan2(rel[..., 1], rel[..., 0])
+    order = np.argsort(angle, axis=1)
+    rank = np.argsort(order, axis=1)
+    even = 2.0 * np.pi / n_pursuers
+    offset = angle - rank * even
+    base = np.arctan2(np.sin(offset).mean(axis=1), np.cos(offset).mean(axis=1))
+    slot = base[:, None] + rank * even
+    sorted_angle = np.take_along_axis(angle, order, axis=1)
+    gaps = np.diff(np.concatenate([sorted_angle, sorted_angle[:, :1] + 2.0 * np.pi], axis=1), axis=1)
+    unevenness = np.clip((gaps.max(axis=1) - even) / even, 0.0, 1.0)
+    if wide_radius is None:
+        wide_radius = 6.0 * config.evader_speed / max(config.evader_max_turn_rate, 1e-9)
+    tight = 0.5 * config.capture_distance
+    radius = tight + (wide_radius - tight) * unevenness
+    target = evader_pose[:, None, :2] + radius[:, None, None] * np.stack([np.cos(slot), np.sin(slot)], axis=-1)
+    return steer(pursuer_poses, target, config.pursuer_max_turn_rate, config.dt)
+
+
+#: Scripted pursuer policies selectable by name.
+SCRIPTED_POLICIES: dict[str, PursuerPolicyFn] = {"pure_pursuit": pure_pursuit, "encircle": encircle}
+
+
+def make_scripted_policy(name: str) -> PursuerPolicyFn:
+    """A scripted pursuer policy by name."""
+    if name not in SCRIPTED_POLICIES:
+        raise ValueError(f"unknown scripted policy {name!r}; expected one of {sorted(SCRIPTED_POLICIES)}")
+    return SCRIPTED_POLICIES[name]

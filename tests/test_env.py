@@ -1,0 +1,188 @@
+"""Gymnasium front, evaders, seeding, reset options."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import pursuit_evasion
+from pursuit_evasion import PursuitEvasionEnv
+from pursuit_evasion.evaders import EVADERS, EvaderContext, evader_context, make_evader, voronoi_evader
+from pursuit_evasion.geometry import voronoi_centroid
+
+
+def test_registered_and_make_with_module_prefix():
+    env = gym.make("pursuit_evasion:PursuitEvasion-v0", condition=2, reward="standard")
+    obs, info = env.reset(seed=0)
+    assert env.observation_space.shape == (3, 12) and env.action_space.shape == (3,)
+    assert obs.shape == (3, 12)
+    assert set(info) >= {"pursuer_poses", "evader_pose", "control_circle"}
+    assert "PursuitEvasion-v0" in gym.registry
+
+
+@pytest.mark.parametrize("reward", ["encircle", "standard"])
+def test_gymnasium_and_sb3_checkers(reward):
+    check_env(PursuitEvasionEnv(reward=reward, render_mode="rgb_array"), skip_render_check=False)
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    sb3_check_env(PursuitEvasionEnv(reward=reward), warn=True)
+
+
+def test_step_info_and_team_reward():
+    env = PursuitEvasionEnv()
+    env.reset(seed=1)
+    obs, reward, terminated, truncated, info = env.step(np.zeros(3, dtype=np.float32))
+    assert env.observation_space.contains(obs)
+    assert info["agent_rewards"].shape == (3,) and info["agent_rewards"].dtype == np.float32
+    assert reward == pytest.approx(float(info["agent_rewards"].mean()), rel=1e-6)
+    assert info["is_success"] is False and not terminated and not truncated
+    assert info["pursuer_poses"].shape == (3, 3) and info["evader_pose"].shape == (3,)
+    assert info["control_circle"].shape == (3,)
+
+
+def test_seeding_is_deterministic_and_different_seeds_differ():
+    def rollout(seed):
+        env = PursuitEvasionEnv(condition=3)
+        obs, _ = env.reset(seed=seed)
+        out = [obs]
+        rng = np.random.default_rng(0)
+        for _ in range(50):
+            out.append(env.step(rng.uniform(-1, 1, 3))[0])
+        return np.array(out)
+
+    np.testing.assert_array_equal(rollout(5), rollout(5))
+    assert not np.array_equal(rollout(5), rollout(6))
+
+
+def test_random_starts_respect_arena_and_capture_distance():
+    env = PursuitEvasionEnv()
+    for seed in range(200):
+        env.reset(seed=seed)
+        p, e = env.simulator.pursuers[0], env.simulator.evader[0]
+        assert np.all(np.hypot(p[:, 0], p[:, 1]) <= 70.0 - 2.5)
+        assert np.hypot(*e[:2]) <= 70.0 - 2.5
+        assert np.all(np.linalg.norm(p[:, :2] - e[:2], axis=1) > 5.0)
+
+
+def test_reset_options_exact_start_and_errors():
+    env = PursuitEvasionEnv(evader="static")
+    pursuers = np.array([[10.0, 0.0, np.pi], [-20.0, 5.0, 0.0], [0.0, -30.0, np.pi / 2]])
+    evader = np.array([0.0, 0.0, 0.0])
+    _, info = env.reset(seed=0, options={"pursuers": pursuers, "evader": evader})
+    np.testing.assert_array_equal(info["pursuer_poses"], pursuers)
+    # Pursuer 0 heads at the evader, which heads at it: 10 m apart, closing 2 m per step -> capture at step 3.
+    results = [env.step(np.zeros(3)) for _ in range(3)]
+    assert [r[2] for r in results] == [False, False, True]
+    assert results[-1][4]["is_success"] is True
+    assert results[-1][4]["agent_rewards"].min() > 50  # the +100 capture bonus
+    with pytest.raises(ValueError, match=r"shape \(3, 3\)"):
+        env.reset(options={"pursuers": np.zeros((2, 3)), "evader": evader})
+    with pytest.raises(ValueError, match="outside the arena"):
+        env.reset(options={"pursuers": pursuers, "evader": np.array([80.0, 0.0, 0.0])})
+    with pytest.raises(ValueError, match="both 'pursuers'"):
+        env.reset(options={"pursuers": pursuers})
+
+
+def test_truncation_at_max_steps():
+    env = PursuitEvasionEnv(max_steps=5)
+    env.reset(seed=0, options={"pursuers": [[60, 0, 0], [-60, 0, 0], [0, 60, 0]], "evader": [0, -60, 0]})
+    flags = [env.step(np.zeros(3))[2:4] for _ in range(5)]
+    assert flags[-1] == (False, True) and all(f == (False, False) for f in flags[:-1])
+
+
+def test_bad_arguments_name_the_value():
+    with pytest.raises(ValueError, match="unknown reward 'dense'"):
+        PursuitEvasionEnv(reward="dense")
+    with pytest.raises(ValueError, match="unknown evader 'smart'"):
+        PursuitEvasionEnv(evader="smart")
+    with pytest.raises(ValueError, match="unknown condition 7"):
+        PursuitEvasionEnv(condition=7)
+    with pytest.raises(ValueError, match="render_mode"):
+        PursuitEvasionEnv(render_mode="ascii")
+    env = PursuitEvasionEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([np.nan, 0, 0]))
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(4))
+
+
+def test_training_scale_halves_evader_turn_rate():
+    env = PursuitEvasionEnv(condition=2, evader_training_scale=0.5)
+    assert env.simulator.evader_ctx.max_turn_rate == pytest.approx(0.55 * np.pi)
+    assert PursuitEvasionEnv(condition=2).simulator.evader_ctx.max_turn_rate == pytest.approx(1.1 * np.pi)
+
+
+def test_voronoi_evader_steers_to_cell_centroid():
+    ctx = EvaderContext(arena_radius=70.0, dt=0.1, speed=10.0, max_turn_rate=np.pi)
+    evader = np.array([[0.0, 0.0, 0.0]])
+    pursuers = np.array([[[20.0, 0.0, 0.0], [15.0, 15.0, 0.0], [15.0, -15.0, 0.0]]])  # all on the +x side
+    turn = voronoi_evader(evader, pursuers, ctx)
+    _, centroid = voronoi_centroid(evader[:, :2], pursuers[..., :2], 70.0, 64)
+    assert centroid[0, 0] < 0  # the cell's mass is behind it
+    assert abs(turn[0]) == pytest.approx(1.0)  # heading error ~ pi: full turn
+    # Already heading at the centroid: no turn.
+    heading = np.arctan2(centroid[0, 1], centroid[0, 0])
+    assert voronoi_evader(np.array([[0.0, 0.0, heading]]), pursuers, ctx)[0] == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("name", sorted(EVADERS))
+def test_every_registered_evader_returns_valid_turns(name):
+    env = PursuitEvasionEnv(evader=name)
+    env.reset(seed=3)
+    ctx = evader_context(env.config)
+    turn = make_evader(name)(env.simulator.evader, env.simulator.pursuers, ctx)
+    assert turn.shape == (1,) and np.all(np.abs(turn) <= 1)
+    for _ in range(30):
+        env.step(np.zeros(3))
+
+
+def test_callable_evader_and_its_context():
+    seen = {}
+
+    def circling(evader_pose, pursuer_poses, ctx):
+        seen["ctx"] = ctx
+        return np.ones(evader_pose.shape[0])
+
+    env = PursuitEvasionEnv(condition=3, evader=circling, evader_training_scale=0.5)
+    env.reset(seed=0)
+    yaw0 = env.simulator.evader[0, 2]
+    env.step(np.zeros(3))
+    assert seen["ctx"].max_turn_rate == pytest.approx(1.25 * np.pi * 0.5)
+    assert seen["ctx"].speed == 12.5 and seen["ctx"].arena_radius == 70.0 and seen["ctx"].dt == 0.1
+    dyaw = (env.simulator.evader[0, 2] - yaw0 + np.pi) % (2 * np.pi) - np.pi
+    assert dyaw == pytest.approx(1.25 * np.pi * 0.5 * 0.1)
+
+
+def test_evader_avoids_wall_thanks_to_boundary_points():
+    # The paper's reason for the virtual boundary sites: without them the evader runs into the wall.
+    def min_wall_distance(n_boundary):
+        env = PursuitEvasionEnv(n_boundary_points=n_boundary, max_steps=300)
+        env.reset(seed=0, options={"pursuers": [[-5, 0, 0], [-5, 3, 0], [-5, -3, 0]], "evader": [0, 0, 0]})
+        worst = np.inf
+        for _ in range(300):
+            _, _, term, trunc, info = env.step(np.zeros(3))
+            worst = min(worst, 70.0 - np.hypot(*info["evader_pose"][:2]))
+            if term or trunc:
+                break
+        return worst
+
+    assert min_wall_distance(64) > 5.0
+
+
+def test_rgb_render_shape():
+    env = PursuitEvasionEnv(render_mode="rgb_array")
+    env.reset(seed=0)
+    env.step(np.zeros(3))
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    assert frame.std() > 5  # something is drawn
+
+
+def test_n_pursuers_four_uses_inscribed_circle():
+    env = pursuit_evasion.PursuitEvasionEnv(n_pursuers=4)
+    obs, info = env.reset(seed=0)
+    assert obs.shape == (4, 11) and env.action_space.shape == (4,)
+    square = {"pursuers": [[20, 20, 0], [-20, 20, 0], [-20, -20, 0], [20, -20, 0]], "evader": [0, 0, 0]}
+    _, info = env.reset(options=square)
+    np.testing.assert_allclose(info["control_circle"], [0, 0, 20], atol=1e-9)

@@ -1,0 +1,175 @@
+"""Geometry: hand-computed cases and the Voronoi cell against scipy."""
+
+import numpy as np
+import pytest
+from scipy.spatial import Voronoi
+
+from pursuit_evasion.geometry import (
+    boundary_points,
+    control_circle,
+    incircle,
+    largest_inscribed_circle,
+    polygon_area_centroid,
+    voronoi_area_gradient,
+    voronoi_cell,
+    voronoi_centroid,
+    wrap_angle,
+)
+
+R = 70.0
+
+
+def test_wrap_angle_range():
+    angles = np.array([-3 * np.pi, -np.pi, 0.0, np.pi, 2.5 * np.pi])
+    wrapped = wrap_angle(angles)
+    assert np.all(wrapped >= -np.pi) and np.all(wrapped < np.pi)
+    np.testing.assert_allclose(np.cos(wrapped), np.cos(angles), atol=1e-12)
+    assert wrap_angle(np.pi) == pytest.approx(-np.pi)
+
+
+def test_incircle_345_triangle():
+    # Right triangle with legs 3, 4: inradius (3 + 4 - 5) / 2 = 1, centre (1, 1).
+    centre, radius = incircle(np.array([[[0.0, 0.0], [4.0, 0.0], [0.0, 3.0]]]))
+    np.testing.assert_allclose(centre, [[1.0, 1.0]], atol=1e-12)
+    np.testing.assert_allclose(radius, [1.0], atol=1e-12)
+
+
+def test_incircle_equilateral_and_degenerate():
+    side = 2.0
+    tri = np.array([[[0.0, 0.0], [side, 0.0], [side / 2, side * np.sqrt(3) / 2]]])
+    centre, radius = incircle(tri)
+    np.testing.assert_allclose(radius, [side / (2 * np.sqrt(3))], atol=1e-12)
+    np.testing.assert_allclose(centre, [[1.0, side / (2 * np.sqrt(3))]], atol=1e-12)
+    _, radius = incircle(np.array([[[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]]))
+    assert radius[0] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_largest_inscribed_circle_equals_incircle_for_triangles():
+    rng = np.random.default_rng(1)
+    tri = rng.uniform(-50, 50, size=(200, 3, 2))
+    c1, r1 = incircle(tri)
+    c2, r2 = largest_inscribed_circle(tri)
+    np.testing.assert_allclose(r2, r1, atol=1e-8)
+    np.testing.assert_allclose(c2, c1, atol=1e-7)
+
+
+def test_largest_inscribed_circle_square_and_rectangle():
+    square = np.array([[[0, 0], [2, 0], [2, 2], [0, 2]]], dtype=float)
+    centre, radius = control_circle(square)
+    np.testing.assert_allclose(centre, [[1, 1]], atol=1e-9)
+    np.testing.assert_allclose(radius, [1], atol=1e-9)
+    # A 4 x 2 rectangle with an interior point: the hull is the rectangle, radius 1 (any centre on y = 1).
+    rect = np.array([[[0, 0], [4, 0], [4, 2], [0, 2], [1, 1]]], dtype=float)
+    centre, radius = control_circle(rect)
+    np.testing.assert_allclose(radius, [1], atol=1e-9)
+    assert centre[0, 1] == pytest.approx(1.0) and 1.0 - 1e-9 <= centre[0, 0] <= 3.0 + 1e-9
+
+
+def test_polygon_area_centroid_unit_square():
+    square = np.array([[[0, 0], [1, 0], [1, 1], [0, 1], [9, 9]]], dtype=float)
+    area, centroid = polygon_area_centroid(square, np.array([4]))
+    np.testing.assert_allclose(area, [1.0])
+    np.testing.assert_allclose(centroid, [[0.5, 0.5]])
+
+
+def test_boundary_points_angles():
+    points = boundary_points(8, R)
+    np.testing.assert_allclose(points[0], [R, 0.0])
+    np.testing.assert_allclose(np.arctan2(points[2, 1], points[2, 0]), np.pi / 2)
+
+
+def _random_configurations(n, seed):
+    rng = np.random.default_rng(seed)
+    radius = R * np.sqrt(rng.random((n, 4)))
+    theta = rng.uniform(-np.pi, np.pi, (n, 4))
+    points = np.stack([radius * np.cos(theta), radius * np.sin(theta)], axis=-1)
+    return points[:, 0], points[:, 1:]
+
+
+def _scipy_centroid(evader, pursuers, n_boundary):
+    sites = np.concatenate([evader[None], pursuers, boundary_points(n_boundary, R)])
+    vor = Voronoi(sites)
+    region = vor.regions[vor.point_region[0]]
+    if -1 in region:
+        return None
+    poly = vor.vertices[region]
+    if np.hypot(poly[:, 0], poly[:, 1]).max() > R * np.cos(np.pi / 64):
+        return None  # the cell touches the arena edge: the arena bound applies, scipy does not know it
+    angle = np.arctan2(poly[:, 1] - poly[:, 1].mean(), poly[:, 0] - poly[:, 0].mean())
+    poly = poly[np.argsort(angle)]
+    return polygon_area_centroid(poly[None], np.array([len(poly)]))
+
+
+@pytest.mark.parametrize("n_boundary", [16, 64])
+def test_voronoi_centroid_matches_scipy(n_boundary):
+    evader, pursuers = _random_configurations(400, seed=n_boundary)
+    area, centroid = voronoi_centroid(evader, pursuers, R, n_boundary)
+    checked = 0
+    for b in range(len(evader)):
+        expected = _scipy_centroid(evader[b], pursuers[b], n_boundary)
+        if expected is None:
+            continue
+        checked += 1
+        assert area[b] == pytest.approx(expected[0][0], rel=1e-9)
+        np.testing.assert_allclose(centroid[b], expected[1][0], atol=1e-6)
+    assert checked > 250
+
+
+def test_voronoi_cell_polygon_consistent_with_centroid():
+    evader, pursuers = _random_configurations(300, seed=7)
+    vertices, counts = voronoi_cell(evader, pursuers, R, 64)
+    area_poly, centroid_poly = polygon_area_centroid(vertices, counts)
+    area, centroid = voronoi_centroid(evader, pursuers, R, 64)
+    np.testing.assert_allclose(area_poly, area, rtol=1e-9)
+    np.testing.assert_allclose(centroid_poly, centroid, atol=1e-7)
+    # Every cell vertex is closer to the evader than to any pursuer (up to rounding) and inside the arena
+    # polygon (circumscribed 64-gon: radius at most R / cos(pi / 64)).
+    valid = np.arange(vertices.shape[1])[None] < counts[:, None]
+    d_evader = np.linalg.norm(vertices - evader[:, None], axis=-1)
+    d_pursuer = np.linalg.norm(vertices[:, :, None] - pursuers[:, None], axis=-1).min(-1)
+    assert np.all(d_evader[valid] <= d_pursuer[valid] + 1e-6)
+    assert np.all(np.linalg.norm(vertices, axis=-1)[valid] <= R / np.cos(np.pi / 64) + 1e-6)
+
+
+def test_voronoi_near_wall_is_bounded_and_evader_on_wall():
+    # Evader on the wall itself (after a radial projection) and just inside it, pursuers far away.
+    evader = np.array([[R, 0.0], [0.0, -R + 1e-3], [R * np.cos(0.3), R * np.sin(0.3)]])
+    pursuers = np.tile(np.array([[-30.0, 0.0], [-20.0, 20.0], [-20.0, -20.0]]), (3, 1, 1))
+    area, centroid = voronoi_centroid(evader, pursuers, R, 64)
+    assert np.all(np.isfinite(centroid)) and np.all(area > 0)
+    assert np.all(np.hypot(centroid[:, 0], centroid[:, 1]) < R)
+    vertices, counts = voronoi_cell(evader, pursuers, R, 64)
+    valid = np.arange(vertices.shape[1])[None] < counts[:, None]
+    assert np.all(np.linalg.norm(vertices, axis=-1)[valid] <= R / np.cos(np.pi / 64) + 1e-6)
+
+
+def test_voronoi_evader_at_centre_regular_polygon_and_parallel_bisectors():
+    # Evader at the centre, K = 8: the boundary sites alone give the regular octagon of apothem R / 2.
+    evader = np.zeros((2, 2))
+    far = np.array([[[-R, 1.0], [1.0, -R], [R * 0.7, R * 0.7]]]) * 0.9999
+    # Second arena: pursuers just inside boundary sites 0 and 2, their bisectors exactly parallel to those sites'.
+    near_sites = np.array([[[R * 0.999, 0.0], [0.0, R * 0.999], [-R * 0.999, 0.0]]])
+    area, centroid = voronoi_centroid(evader, np.concatenate([far, near_sites]), R, 8)
+    octagon = 8 * (R / 2) ** 2 * np.tan(np.pi / 8)
+    assert area[0] < octagon and area[0] > 0.9 * octagon
+    # Three sides moved in by 0.035 m: the octagon minus three thin strips.
+    vertices, counts = voronoi_cell(evader, np.concatenate([far, near_sites]), R, 8)
+    poly_area, poly_centroid = polygon_area_centroid(vertices, counts)
+    np.testing.assert_allclose(area, poly_area, rtol=1e-9)
+    np.testing.assert_allclose(centroid, poly_centroid, atol=1e-9)
+    side = R * np.tan(np.pi / 8)  # octagon side length for apothem R / 2
+    assert area[1] == pytest.approx(octagon - 3 * side * 0.035, rel=1e-3)
+
+
+def test_area_gradient_matches_finite_difference():
+    evader, pursuers = _random_configurations(50, seed=3)
+    inner = np.hypot(evader[:, 0], evader[:, 1]) < 0.6 * R
+    evader, pursuers = evader[inner], pursuers[inner]
+    gradient = voronoi_area_gradient(evader, pursuers, R, 64)
+    h = 1e-5
+    for axis in range(2):
+        step = np.zeros(2)
+        step[axis] = h
+        plus, _ = voronoi_centroid(evader + step, pursuers, R, 64)
+        minus, _ = voronoi_centroid(evader - step, pursuers, R, 64)
+        np.testing.assert_allclose(gradient[:, axis], (plus - minus) / (2 * h), rtol=1e-4, atol=1e-3)
