@@ -275,9 +275,12 @@ def _cell_edges(
     t_lo = np.maximum(0.0, np.where(value < value_prev, ratio, -np.inf).max(axis=1))
     start_x, start_y = np.roll(corner_x, 1, axis=1), np.roll(corner_y, 1, axis=1)
     dir_x, dir_y = corner_x - start_x, corner_y - start_y
-    # An edge exactly parallel to a bisector and outside it (symmetric starts make this exact) is gone.
-    parallel_outside = np.any((value == value_prev) & (value > 0.0), axis=1)
-    present = (t_lo < t_hi) & ~parallel_outside  # an absent edge's coordinates are meaningless below
+    present = t_lo < t_hi
+    parallel = value == value_prev
+    if parallel.any():  # an edge exactly parallel to a bisector and outside it (symmetric starts) is gone
+        present &= ~np.any(parallel & (value > 0.0), axis=1)
+    # An absent edge degenerates to a point (zero shoelace terms), so sums need no masking.
+    t_lo, t_hi = np.where(present, t_lo, 0.0), np.where(present, t_hi, 0.0)
 
     # 3. Chords of the pursuer bisectors: the K-gon edges where the bisector's value changes sign.
     inside = value <= 0.0
@@ -296,24 +299,23 @@ def _cell_edges(
     c_lo, c_hi = np.minimum(along, 0.0), np.where(crosses.any(axis=2), np.maximum(along, 0.0), -np.inf)
     c_lo, c_hi = _clip_segments(base, direction, c_lo, c_hi, normal, offset)  # by the other pursuers
     chord_present = c_lo < c_hi
+    c_lo, c_hi = np.where(chord_present, c_lo, 0.0), np.where(chord_present, c_hi, 0.0)
 
-    with np.errstate(invalid="ignore"):
-        seg = (
-            np.concatenate([start_x + t_lo * dir_x, base[..., 0] + c_lo * direction[..., 0]], axis=1),
-            np.concatenate([start_y + t_lo * dir_y, base[..., 1] + c_lo * direction[..., 1]], axis=1),
-            np.concatenate([start_x + t_hi * dir_x, base[..., 0] + c_hi * direction[..., 0]], axis=1),
-            np.concatenate([start_y + t_hi * dir_y, base[..., 1] + c_hi * direction[..., 1]], axis=1),
-            np.concatenate([present, chord_present], axis=1),
-        )
+    seg = (
+        np.concatenate([start_x + t_lo * dir_x, base[..., 0] + c_lo * direction[..., 0]], axis=1),
+        np.concatenate([start_y + t_lo * dir_y, base[..., 1] + c_lo * direction[..., 1]], axis=1),
+        np.concatenate([start_x + t_hi * dir_x, base[..., 0] + c_hi * direction[..., 0]], axis=1),
+        np.concatenate([start_y + t_hi * dir_y, base[..., 1] + c_hi * direction[..., 1]], axis=1),
+        np.concatenate([present, chord_present], axis=1),
+    )
 
     # 4. Arenas whose K-gon reaches outside the circle are candidates; test their cells exactly.
     candidates = np.nonzero(np.any(np.abs(corner_scale) > arena_radius, axis=1))[0]
     rows_out = candidates[:0]
     bounded: tuple[np.ndarray, ...] = ()
     if len(candidates):
-        with np.errstate(invalid="ignore"):
-            ends = np.stack([seg[2][candidates], seg[3][candidates]], axis=-1)
-            leaves = np.any(seg[4][candidates] & _outside_polygon(ends, arena_radius, n_arena_sides), axis=1)
+        ends = np.stack([seg[2][candidates], seg[3][candidates]], axis=-1)
+        leaves = np.any(seg[4][candidates] & _outside_polygon(ends, arena_radius, n_arena_sides), axis=1)
         rows_out = candidates[leaves]
         if len(rows_out):
             bounded = _arena_bounded_rows(
@@ -488,16 +490,16 @@ def _shoelace(
     present: np.ndarray,
     centre: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Area and centroid (relative to ``centre``) from a cell's edges."""
-    # Relative to the evader: smaller cancellation error in the cross products.
-    start_x, end_x = start_x - centre[:, :1], end_x - centre[:, :1]
-    start_y, end_y = start_y - centre[:, 1:], end_y - centre[:, 1:]
-    with np.errstate(invalid="ignore"):
-        cross = np.where(present, start_x * end_y - start_y * end_x, 0.0)
-        area = 0.5 * cross.sum(axis=1)
-        safe = 6.0 * np.maximum(area, 1e-300)
-        centroid_x = np.where(present, (start_x + end_x) * cross, 0.0).sum(axis=1) / safe
-        centroid_y = np.where(present, (start_y + end_y) * cross, 0.0).sum(axis=1) / safe
+    """Area and centroid (relative to ``centre``) from a cell's edges; absent edges are points (zero terms).
+
+    Absolute coordinates (|q| <= ~70 m) keep the rounding of the cross products near 1e-12 m^2, far below the
+    1e-6 m asked of the centroid, and save four array subtractions on the hot path.
+    """
+    cross = start_x * end_y - start_y * end_x
+    area = 0.5 * cross.sum(axis=1)
+    safe = 6.0 * np.maximum(area, 1e-300)
+    centroid_x = ((start_x + end_x) * cross).sum(axis=1) / safe - centre[:, 0]
+    centroid_y = ((start_y + end_y) * cross).sum(axis=1) / safe - centre[:, 1]
     return area, np.stack([centroid_x, centroid_y], axis=-1)
 
 
