@@ -173,3 +173,11 @@ def test_area_gradient_matches_finite_difference():
         plus, _ = voronoi_centroid(evader + step, pursuers, R, 64)
         minus, _ = voronoi_centroid(evader - step, pursuers, R, 64)
         np.testing.assert_allclose(gradient[:, axis], (plus - minus) / (2 * h), rtol=1e-4, atol=1e-3)
+
+
+def test_voronoi_evader_outside_arena_is_projected_in():
+    evader = np.array([[90.0, 10.0], [0.0, -71.0]])
+    pursuers = np.tile(np.array([[-30.0, 0.0], [-20.0, 20.0], [-20.0, -20.0]]), (2, 1, 1))
+    with np.errstate(all="raise"):
+        area, centroid = voronoi_centroid(evader, pursuers, R, 64)
+    assert np.all(area > 0) and np.all(np.hypot(centroid[:, 0], centroid[:, 1]) < R)

@@ -254,6 +254,9 @@ def _cell_edges(
     half_sector = np.pi / n_boundary_points
     mid = _unit_circle(2 * n_boundary_points)[1::2]  # [K, 2] unit vectors at the sites' mid-angles
     chord = arena_radius * np.cos(half_sector)
+    # A tracked robot (deploy) may report an evader slightly outside the arena: project it in radially first.
+    norm = np.hypot(centre[:, 0], centre[:, 1])
+    centre = centre * np.minimum(1.0, arena_radius / np.maximum(norm, 1e-300))[:, None]
     chord_index = np.floor(np.arctan2(centre[:, 1], centre[:, 0]) / (2 * half_sector)).astype(np.intp)
     chord_normal = mid[chord_index % n_boundary_points]
     excess = np.einsum("bk,bk->b", centre, chord_normal) - chord * (1.0 - 1e-9)
