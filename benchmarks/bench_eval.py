@@ -1,0 +1,46 @@
+"""Throughput of the batched evaluation protocol: wall time of ``--episodes`` episodes per condition.
+
+    python benchmarks/bench_eval.py                  # scripted policies, 3 x 500 episodes each
+    python benchmarks/bench_eval.py --model run_dir  # a trained model as well
+
+An untrained model rarely captures, so its episodes run to the 2500-step limit: the worst case.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+import torch
+
+from sb3_maddpg.common.evaluation import evaluate_policy_on_condition
+from sb3_maddpg.common.policies import ScriptedPursuerPolicy, load_pursuer_policy
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--episodes", type=int, default=500)
+    parser.add_argument("--conditions", type=int, nargs="+", default=[1, 2, 3])
+    parser.add_argument("--model", help="a MADDPG zip or run directory to time too")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    policies = [ScriptedPursuerPolicy("pure_pursuit"), ScriptedPursuerPolicy("encircle")]
+    if args.model:
+        policies.append(load_pursuer_policy(args.model))
+    print("| policy | condition | episodes | env steps | wall (s) | env steps/s |")
+    print("|---|---|---|---|---|---|")
+    for policy in policies:
+        total = 0.0
+        for condition in args.conditions:
+            start = time.perf_counter()
+            row = evaluate_policy_on_condition(policy, condition, n_episodes=args.episodes)
+            wall = time.perf_counter() - start
+            total += wall
+            steps = int(np.sum(np.asarray(row.episodes["time_s"]) / row.dt).round())
+            print(f"| {policy.name} | {condition} | {row.n_episodes} | {steps} | {wall:.2f} | {steps / wall:,.0f} |")
+        print(f"| {policy.name} | all | {args.episodes * len(args.conditions)} | | {total:.2f} | |")
+
+
+if __name__ == "__main__":
+    main()

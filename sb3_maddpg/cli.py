@@ -1,0 +1,397 @@
+"""The ``sb3-maddpg`` command (also ``python -m sb3_maddpg``): train, evaluate, record, plot, deploy.
+
+Exit status: 0 done; 1 a failure while running; 2 bad arguments or configuration (the message names the
+value and the accepted ones); 130 training interrupted (a checkpoint was written; continue with ``--resume``).
+See docs/cli.md for every command with example output.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+EXIT_OK, EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+__all__ = ["build_parser", "main"]
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an int >= 1, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an int >= 1, got {value}")
+    return value
+
+
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an int >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an int >= 0, got {value}")
+    return value
+
+
+def _add_train(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "train",
+        help="train MADDPG from a zoo-format YAML entry into a run directory",
+        description="Train MADDPG from a zoo-format YAML entry (no rl_zoo3 needed) into runs/<name>-<timestamp>/: "
+        "config.yml, run.json, tensorboard/, checkpoints/ (model + replay buffer), best_model.zip, final_model.zip, "
+        "summary.csv. Periodic evaluations use the paper's protocol.",
+    )
+    parser.add_argument("config", nargs="?", help="zoo-format YAML, e.g. zoo_configs/quick.yml (not with --resume)")
+    parser.add_argument("--env-id", help="entry (env id) of the YAML; default: the file's only entry")
+    parser.add_argument("--seed", type=_non_negative_int, default=0, help="seed of model and arenas (default 0)")
+    parser.add_argument("--n-timesteps", type=_positive_int, help="override the entry's n_timesteps")
+    parser.add_argument("--n-envs", type=_positive_int, help="override the entry's n_envs (parallel arenas)")
+    parser.add_argument("--run-dir", help="run directory (default: <runs-root>/<name>-<timestamp>)")
+    parser.add_argument("--runs-root", default="runs", help="parent of the default run directories (default runs)")
+    parser.add_argument("--name", help="run name (default: <env id>-seed<seed>)")
+    parser.add_argument(
+        "--eval-freq", type=_non_negative_int, help="env steps between evaluations (default: see docs; 0: none)"
+    )
+    parser.add_argument("--eval-episodes", type=_positive_int, default=50, help="episodes per evaluation (50)")
+    parser.add_argument(
+        "--save-freq", type=_non_negative_int, help="env steps between checkpoints (default: see docs; 0: only at end)"
+    )
+    parser.add_argument(
+        "--progress-bar", action=argparse.BooleanOptionalAction, default=None, help="default: on in a terminal"
+    )
+    parser.add_argument("--verbose", type=int, choices=(0, 1, 2), default=0, help="SB3 verbosity (default 0)")
+    parser.add_argument("--device", default="auto", help="torch device (default auto)")
+    parser.add_argument("--resume", metavar="RUN_DIR", help="continue a run from its last checkpoint")
+    parser.add_argument("--dry-run", action="store_true", help="validate and print the resolved config, then exit")
+    parser.set_defaults(func=run_train)
+
+
+def _add_model_arguments(parser: argparse.ArgumentParser, many: bool) -> None:
+    from sb3_maddpg.common.policies import SCRIPTED_POLICY_NAMES
+
+    help_model = "MADDPG zip, run directory (its best_model.zip) or a scripted policy name"
+    parser.add_argument("model", nargs="*" if many else "?", help=help_model)
+    parser.add_argument(
+        "--policy",
+        action="append",
+        choices=SCRIPTED_POLICY_NAMES,
+        default=[],
+        help="a scripted pursuer policy (repeatable)" if many else "a scripted pursuer policy instead of MODEL",
+    )
+    parser.add_argument("--device", default="cpu", help="torch device for the model (default cpu)")
+
+
+def _add_scenario_arguments(parser: argparse.ArgumentParser, default_conditions: list[int], default_episodes: int):
+    from pursuit_evasion import CONDITIONS, EVADERS
+
+    parser.add_argument(
+        "--condition",
+        type=int,
+        nargs="+",
+        choices=sorted(CONDITIONS),
+        default=default_conditions,
+        help=f"Table 3 condition(s) (default {' '.join(map(str, default_conditions))})",
+    )
+    parser.add_argument(
+        "--episodes", type=_positive_int, default=default_episodes, help=f"episodes per condition ({default_episodes})"
+    )
+    parser.add_argument("--evader", choices=sorted(EVADERS), default="voronoi", help="evader (default voronoi)")
+    parser.add_argument("--seed", type=_non_negative_int, default=0, help="seed of the starts (default 0)")
+    parser.add_argument("--max-steps", type=_positive_int, help="time limit in steps (default 2500 = 250 s)")
+    parser.add_argument("--n-pursuers", type=int, help="number of pursuers (default: the model's, or 3)")
+
+
+def _add_evaluate(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "evaluate",
+        help="the paper's evaluation protocol: a Table 3-like capture-rate table",
+        description="Evaluate policies with the paper's protocol (section 4.1): full-strength evader, no noise, "
+        "capture rate with a 95% Wilson interval, mean and median time to capture over captured episodes, "
+        "timeouts counted as failures. Prints a markdown table shaped like Table 3 (or JSON).",
+    )
+    _add_model_arguments(parser, many=True)
+    _add_scenario_arguments(parser, [1, 2, 3], 500)
+    parser.add_argument("--out", help="also write evaluation.md and evaluation.json into this folder")
+    parser.add_argument("--json", action="store_true", help="print JSON instead of the markdown table")
+    parser.add_argument("--save-episodes", metavar="DIR", help="save every episode's log (.npz) under DIR")
+    parser.set_defaults(func=run_evaluate)
+
+
+def _add_record(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "record",
+        help="GIF/MP4 of episodes and a trajectory PNG like Fig. 3",
+        description="Simulate episodes (or replay episode logs with --from-log) and write one animation per "
+        "episode, its log (.npz) and trajectories.png (snapshots with trails, like Fig. 3).",
+    )
+    _add_model_arguments(parser, many=False)
+    _add_scenario_arguments(parser, [3], 3)
+    parser.add_argument("--from-log", nargs="+", metavar="PATH", help="episode log(s) or folders of them to replay")
+    parser.add_argument("--out", default="recordings", help="output folder (default recordings)")
+    parser.add_argument("--format", choices=("gif", "mp4"), default="gif", help="animation format (default gif)")
+    parser.add_argument("--fps", type=float, default=20.0, help="animation frames per second (default 20)")
+    parser.add_argument("--stride", type=_positive_int, default=2, help="simulation steps per frame (default 2)")
+    parser.add_argument("--snapshots", type=_positive_int, default=4, help="snapshots per row of the PNG (4)")
+    parser.add_argument("--no-video", action="store_true", help="only the trajectory PNG (and the logs)")
+    parser.set_defaults(func=run_record)
+
+
+def _add_plot(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "plot",
+        help="training curves like Fig. 1 from a run's tensorboard events",
+        description="Plot episode reward (rolling mean) and capture rate of training and evaluation episodes "
+        "from a run's tensorboard event files, as a PNG (default RUN_DIR/training_curves.png).",
+    )
+    parser.add_argument("run_dir", help="run directory (or any folder holding tensorboard event files)")
+    parser.add_argument("--out", help="PNG path (default RUN_DIR/training_curves.png)")
+    parser.add_argument("--window", type=_positive_int, default=10, help="reward rolling-mean window (10 episodes)")
+    parser.add_argument("--capture-window", type=_positive_int, default=100, help="capture-rate window (100)")
+    parser.set_defaults(func=run_plot)
+
+
+def _add_deploy(subparsers: Any) -> None:
+    try:
+        from sb3_maddpg.deploy.cli import add_deploy_subparser
+    except ImportError as exc:  # the deploy layer is optional at run time; say why it is missing
+        reason = f"the deploy layer cannot be imported: {exc}"
+        parser = subparsers.add_parser("deploy", help=f"(unavailable: {exc})")
+        parser.set_defaults(func=lambda args: _fail("deploy", reason))
+        return
+    add_deploy_subparser(subparsers)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``sb3-maddpg`` argument parser (every subcommand)."""
+    from sb3_maddpg import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="sb3-maddpg",
+        description="MADDPG pursuers that encircle a faster evader: train, evaluate, record, plot, deploy.",
+    )
+    parser.add_argument("--version", action="version", version=f"sb3-maddpg {__version__}")
+    subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    _add_train(subparsers)
+    _add_evaluate(subparsers)
+    _add_record(subparsers)
+    _add_plot(subparsers)
+    _add_deploy(subparsers)
+    return parser
+
+
+def _fail(command: str, message: str, status: int = EXIT_USAGE) -> int:
+    print(f"sb3-maddpg {command}: error: {message}", file=sys.stderr)
+    return status
+
+
+def _policies(args: argparse.Namespace, config: Any = None) -> list[Any]:
+    from sb3_maddpg.common.policies import load_pursuer_policy
+
+    specs = [*args.model, *args.policy] if isinstance(args.model, list) else [args.model, *args.policy]
+    specs = [spec for spec in specs if spec is not None]
+    if not specs:
+        raise ValueError("give a MODEL (zip, run directory or scripted name) or --policy {encircle,pure_pursuit}")
+    policies = [load_pursuer_policy(spec, config, device=args.device) for spec in specs]
+    if any(policy.observation is not None for policy in policies):  # a learned policy: torch is loaded
+        import torch
+
+        torch.set_num_threads(1)  # small MLPs: a second thread does not pay, and it thrashes a shared machine
+    return policies
+
+
+def _scenario_overrides(args: argparse.Namespace, policies: Sequence[Any]) -> dict[str, Any]:
+    overrides: dict[str, Any] = {}
+    if args.max_steps is not None:
+        overrides["max_steps"] = args.max_steps
+    model_sizes = {p.n_pursuers for p in policies if hasattr(p, "n_pursuers")}
+    if len(model_sizes) > 1:
+        raise ValueError(f"the models control different numbers of pursuers {sorted(model_sizes)}; evaluate separately")
+    n_pursuers = args.n_pursuers if args.n_pursuers is not None else next(iter(model_sizes), None)
+    if n_pursuers is not None:
+        overrides["n_pursuers"] = n_pursuers
+    return overrides
+
+
+def run_train(args: argparse.Namespace) -> int:
+    """``sb3-maddpg train``."""
+    from sb3_maddpg.common.run_config import load_run_config
+    from sb3_maddpg.common.training import (
+        TrainOptions,
+        default_eval_freq,
+        default_save_freq,
+        new_run_dir,
+        resume_training,
+        start_training,
+    )
+
+    progress = sys.stderr.isatty() if args.progress_bar is None else args.progress_bar
+    argv = list(sys.argv)
+    if args.resume is not None:
+        if args.config is not None:
+            return _fail("train", "give either CONFIG or --resume RUN_DIR (the run's config.yml is used)")
+        ignored = [flag for flag, value in (("--n-envs", args.n_envs), ("--run-dir", args.run_dir)) if value]
+        if ignored:
+            return _fail("train", f"{', '.join(ignored)} cannot change when resuming (the replay buffer fixes them)")
+        print(f"resuming {args.resume}", flush=True)
+        result = resume_training(args.resume, args.n_timesteps, progress, args.verbose, argv)
+    else:
+        if args.config is None:
+            return _fail("train", "give a CONFIG (zoo-format YAML, e.g. zoo_configs/quick.yml) or --resume RUN_DIR")
+        if args.dry_run:
+            overrides = {"n_timesteps": args.n_timesteps, "n_envs": args.n_envs}
+            run_config = load_run_config(args.config, args.env_id, overrides)
+            name = args.name or f"{run_config.env_id}-seed{args.seed}"
+            run_dir = args.run_dir or new_run_dir(args.runs_root, name)
+            n = run_config.n_timesteps
+            eval_freq = default_eval_freq(n) if args.eval_freq is None else args.eval_freq
+            save_freq = default_save_freq(n) if args.save_freq is None else args.save_freq
+            print(f"# {args.config} is valid; run directory would be {run_dir}")
+            print(f"# eval every {eval_freq} steps ({args.eval_episodes} episodes), checkpoint every {save_freq}")
+            print(run_config.to_yaml(), end="")
+            return EXIT_OK
+        options = TrainOptions(
+            config=args.config,
+            env_id=args.env_id,
+            seed=args.seed,
+            n_timesteps=args.n_timesteps,
+            n_envs=args.n_envs,
+            run_dir=args.run_dir,
+            runs_root=args.runs_root,
+            name=args.name,
+            eval_freq=args.eval_freq,
+            eval_episodes=args.eval_episodes,
+            save_freq=args.save_freq,
+            progress_bar=progress,
+            verbose=args.verbose,
+            device=args.device,
+            argv=argv,
+        )
+        result = start_training(options)
+    print(f"run directory: {result.run_dir} ({result.num_timesteps} steps)")
+    if result.best is not None:
+        ttc = result.best.get("mean_time_to_capture_s")
+        print(
+            f"best evaluation: capture rate {100 * result.best['capture_rate']:.1f}% at step {result.best['timesteps']}"
+            + ("" if ttc is None else f", mean time to capture {ttc:.2f} s")
+        )
+    if result.interrupted:
+        print(f"interrupted; checkpoint written. Continue with: sb3-maddpg train --resume {result.run_dir}")
+        return EXIT_INTERRUPTED
+    print(f"next: sb3-maddpg evaluate {result.run_dir}   |   sb3-maddpg plot {result.run_dir}")
+    return EXIT_OK
+
+
+def run_evaluate(args: argparse.Namespace) -> int:
+    """``sb3-maddpg evaluate``."""
+    from sb3_maddpg.common.evaluation import evaluate_conditions, results_json, results_markdown
+
+    policies = _policies(args)
+    overrides = _scenario_overrides(args, policies)
+    start = time.perf_counter()
+    rows = evaluate_conditions(
+        policies, args.condition, args.episodes, args.seed, args.evader, log_dir=args.save_episodes, **overrides
+    )
+    elapsed = time.perf_counter() - start
+    table = results_markdown(rows)
+    if args.json:
+        print(results_json(rows))
+    else:
+        print(table)
+        print(
+            f"\n{args.episodes} episodes per row, {args.evader} evader at full strength, deterministic policies, "
+            f"seed {args.seed}; {elapsed:.1f} s"
+        )
+    if args.out is not None:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "evaluation.md").write_text(table + "\n")
+        (out / "evaluation.json").write_text(results_json(rows) + "\n")
+        print(f"wrote {out / 'evaluation.md'} and {out / 'evaluation.json'}", file=sys.stderr)
+    if args.save_episodes is not None:
+        print(f"episode logs under {args.save_episodes}", file=sys.stderr)
+    return EXIT_OK
+
+
+def run_record(args: argparse.Namespace) -> int:
+    """``sb3-maddpg record``."""
+    from pursuit_evasion import make_config
+    from pursuit_evasion.episode_log import list_episode_logs, load_episode_log, save_episode_log
+    from sb3_maddpg.common.evaluation import run_episodes
+    from sb3_maddpg.common.recording import save_trajectory_png, write_episode_media
+
+    out = Path(args.out)
+    if args.from_log:
+        if args.model is not None or args.policy:
+            return _fail("record", "--from-log replays logs; do not give a MODEL or --policy with it")
+        paths = [path for item in args.from_log for path in list_episode_logs(item)]
+        logs = [load_episode_log(path) for path in paths]
+        names = [path.stem for path in paths]
+        labels = names
+    else:
+        policies = _policies(args)
+        if len(policies) != 1:
+            return _fail("record", "record one policy at a time (a MODEL or one --policy)")
+        policy = policies[0]
+        overrides = _scenario_overrides(args, policies)
+        logs, names, labels = [], [], []
+        for condition in args.condition:
+            config = make_config(condition, **overrides)
+            reward = policy.observation or "encircle"
+            outcome = run_episodes(policy, config, reward, args.evader, args.episodes, args.seed, record=True)
+            for k, log in enumerate(outcome.logs or []):
+                name = f"c{condition}_ep{k}"
+                log = {**log, "condition": condition}
+                save_episode_log(out / f"{name}.npz", log)
+                logs.append(log)
+                names.append(name)
+                labels.append(f"{policy.name} C{condition} ep{k}")
+    if args.no_video:
+        written = [save_trajectory_png(logs, out / "trajectories.png", labels, args.snapshots)]
+    else:
+        written = write_episode_media(logs, out, names, labels, args.format, args.fps, args.stride, args.snapshots)
+    for log, name in zip(logs, names, strict=True):
+        status = "captured" if bool(log["captured"]) else "timeout"
+        seconds = (len(log["pursuer_poses"]) - 1) * float(log["dt"])
+        print(f"{name}: {status} after {seconds:.1f} s")
+    for path in written:
+        print(f"wrote {path}")
+    return EXIT_OK
+
+
+def run_plot(args: argparse.Namespace) -> int:
+    """``sb3-maddpg plot``."""
+    from sb3_maddpg.common.plotting import plot_training_curves
+
+    path = plot_training_curves(args.run_dir, args.out, args.window, args.capture_window)
+    print(f"wrote {path}")
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``sb3-maddpg``; returns the exit status."""
+    from pursuit_evasion.episode_log import EpisodeLogError
+    from sb3_maddpg.common.run_config import ConfigError
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except (ConfigError, EpisodeLogError, FileNotFoundError, ValueError, ImportError) as exc:
+        return _fail(args.command, str(exc))
+    except KeyboardInterrupt:
+        print(f"sb3-maddpg {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:  # stdout closed early (`| head`): stop quietly, as the Python docs advise
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_FAILURE
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

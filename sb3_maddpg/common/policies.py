@@ -1,0 +1,255 @@
+"""Pursuer policies behind one interface, so scripted baselines go wherever a trained model goes.
+
+Every policy has ``act(observations, pursuer_poses, evader_pose, config) -> turns [B, N]`` (what the batched
+evaluation and recording call) and SB3's ``predict(observation, state, episode_start, deterministic)`` (what
+SB3's ``evaluate_policy``, a VecEnv loop or the zoo's ``enjoy`` call). The scripted ones read the poses; their
+``predict`` decodes the poses from the observation (both the eq. 13 and the standard observation carry the
+own pose and the evader's), so they also run on a plain ``PursuitEvasion-v0`` VecEnv.
+"""
+
+from __future__ import annotations
+
+import pickle
+from pathlib import Path
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from pursuit_evasion.config import REWARD_KINDS, ArenaConfig
+from pursuit_evasion.observations import observation_dim
+from pursuit_evasion.scripted import SCRIPTED_POLICIES, make_scripted_policy
+
+__all__ = [
+    "SCRIPTED_POLICY_NAMES",
+    "ModelPursuerPolicy",
+    "ObservationNormalizer",
+    "PursuerPolicy",
+    "ScriptedPursuerPolicy",
+    "decode_poses",
+    "infer_observation_kind",
+    "load_pursuer_policy",
+    "resolve_model_path",
+]
+
+#: Names accepted wherever a model path is.
+SCRIPTED_POLICY_NAMES: tuple[str, ...] = tuple(sorted(SCRIPTED_POLICIES))
+
+
+@runtime_checkable
+class PursuerPolicy(Protocol):
+    """What evaluation and recording drive: ``name`` (for tables), ``observation`` (the observation kind the
+    policy reads, ``"encircle"`` | ``"standard"``, or ``None`` when it reads only poses) and :meth:`act`."""
+
+    name: str
+    observation: str | None
+
+    def act(
+        self, observations: np.ndarray, pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig
+    ) -> np.ndarray:
+        """Turn commands ``[B, N]`` in [-1, 1] from observations ``[B, N, obs_dim]`` and poses ``[B, N, 3]``,
+        ``[B, 3]``."""
+        ...
+
+
+def infer_observation_kind(obs_dim: int, n_pursuers: int) -> str:
+    """``"encircle"`` or ``"standard"`` from a per-pursuer observation size (11, or 3 + 3N)."""
+    matches = [kind for kind in REWARD_KINDS if observation_dim(kind, n_pursuers) == obs_dim]
+    if len(matches) != 1:
+        sizes = {kind: observation_dim(kind, n_pursuers) for kind in REWARD_KINDS}
+        raise ValueError(
+            f"cannot tell the observation kind of size {obs_dim} with {n_pursuers} pursuers; expected one of {sizes}"
+        )
+    return matches[0]
+
+
+def decode_poses(observations: np.ndarray, config: ArenaConfig) -> tuple[np.ndarray, np.ndarray]:
+    """Pursuer poses ``[B, N, 3]`` and evader pose ``[B, 3]`` from observations ``[B, N, obs_dim]`` of either kind
+    (inverse of :func:`pursuit_evasion.observations.observe` on those fields; float32 precision)."""
+    obs = np.asarray(observations, dtype=np.float64)
+    if obs.ndim != 3:
+        raise ValueError(f"observations must have shape [B, N, obs_dim], got {obs.shape}")
+    radius = config.arena_radius
+    pursuers = np.empty(obs.shape[:2] + (3,))
+    pursuers[..., :2] = obs[..., 0:2] * radius
+    pursuers[..., 2] = obs[..., 2] * np.pi
+    kind = infer_observation_kind(obs.shape[2], obs.shape[1])
+    evader = np.empty((obs.shape[0], 3))
+    if kind == "encircle":
+        evader[:, :2] = obs[:, 0, 3:5] * radius
+        evader[:, 2] = obs[:, 0, 5] * np.pi
+        return pursuers, evader
+    # standard: the evader is the last "other" agent of pursuer 0, in its body frame scaled by 1 / (2R)
+    forward, left, heading = obs[:, 0, -3] * config.max_distance, obs[:, 0, -2] * config.max_distance, obs[:, 0, -1]
+    yaw = pursuers[:, 0, 2]
+    evader[:, 0] = pursuers[:, 0, 0] + np.cos(yaw) * forward - np.sin(yaw) * left
+    evader[:, 1] = pursuers[:, 0, 1] + np.sin(yaw) * forward + np.cos(yaw) * left
+    evader[:, 2] = np.arctan2(np.sin(yaw + heading * np.pi), np.cos(yaw + heading * np.pi))
+    return pursuers, evader
+
+
+class ScriptedPursuerPolicy:
+    """A scripted pursuer controller of :mod:`pursuit_evasion.scripted` as a policy.
+
+    :param name: ``"pure_pursuit"`` (every pursuer turns toward the evader) or ``"encircle"`` (evenly spaced slots
+        on a shrinking circle around the evader).
+    :param config: the scenario :meth:`predict` steers in (turn rate, ``dt``, arena radius to decode the
+        observation); :meth:`act` uses the config it is given.
+    """
+
+    observation: str | None = None
+
+    def __init__(self, name: str, config: ArenaConfig | None = None) -> None:
+        self.name = name
+        self._fn = make_scripted_policy(name)
+        self.config = config if config is not None else ArenaConfig()
+
+    def act(
+        self, observations: np.ndarray, pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig
+    ) -> np.ndarray:
+        """The controller's turns ``[B, N]`` for the poses (observations unused)."""
+        return np.asarray(self._fn(pursuer_poses, evader_pose, config), dtype=np.float64)
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, None]:
+        """SB3-style: flat actions ``[B, N]`` (or ``[N]`` for one observation ``[N, obs_dim]``) from observations."""
+        obs = np.asarray(observation)
+        single = obs.ndim == 2
+        batch = obs[None] if single else obs
+        pursuers, evader = decode_poses(batch, self.config)
+        actions = self.act(batch, pursuers, evader, self.config).astype(np.float32)
+        return (actions[0] if single else actions), None
+
+    def __repr__(self) -> str:
+        return f"ScriptedPursuerPolicy({self.name!r})"
+
+
+class ObservationNormalizer:
+    """The observation part of saved ``VecNormalize`` statistics: ``clip((obs - mean) / sqrt(var + eps))``.
+
+    :param mean: running mean of the observations.
+    :param var: running variance.
+    :param clip_obs: clipping bound.
+    :param epsilon: added to the variance.
+    """
+
+    def __init__(self, mean: np.ndarray, var: np.ndarray, clip_obs: float, epsilon: float) -> None:
+        self.mean = np.asarray(mean, dtype=np.float64)
+        self.var = np.asarray(var, dtype=np.float64)
+        self.clip_obs = float(clip_obs)
+        self.epsilon = float(epsilon)
+
+    def __call__(self, observations: np.ndarray) -> np.ndarray:
+        normed = (np.asarray(observations, dtype=np.float64) - self.mean) / np.sqrt(self.var + self.epsilon)
+        return np.clip(normed, -self.clip_obs, self.clip_obs).astype(np.float32)
+
+    @classmethod
+    def load(cls, path: str | Path) -> ObservationNormalizer | None:
+        """From a ``vecnormalize.pkl`` written by ``VecNormalize.save``; ``None`` if it does not normalise
+        observations."""
+        with open(path, "rb") as file:
+            vec_normalize = pickle.load(file)  # noqa: S301  (SB3's own format: a pickled VecNormalize)
+        if not getattr(vec_normalize, "norm_obs", False):
+            return None
+        rms = vec_normalize.obs_rms
+        return cls(rms.mean, rms.var, vec_normalize.clip_obs, vec_normalize.epsilon)
+
+
+class ModelPursuerPolicy:
+    """A trained policy (an SB3 model or policy with ``predict``, e.g. ``MADDPGPolicy``), deterministic.
+
+    :param policy: the model or policy; its ``observation_space`` (``Box(N, obs_dim)``) tells the observation kind.
+    :param name: label in result tables.
+    :param normalizer: observation normalisation the model was trained with (``VecNormalize``), if any.
+    """
+
+    def __init__(self, policy: Any, name: str = "model", normalizer: ObservationNormalizer | None = None) -> None:
+        space = getattr(policy, "observation_space", None)
+        shape = getattr(space, "shape", None)
+        if shape is None or len(shape) != 2:
+            raise ValueError(f"the policy needs an observation_space of shape (N, obs_dim), got {space!r}")
+        self.policy = policy
+        self.name = name
+        self.normalizer = normalizer
+        self.n_pursuers = int(shape[0])
+        self.observation: str | None = infer_observation_kind(int(shape[1]), self.n_pursuers)
+
+    @classmethod
+    def load(cls, path: str | Path, device: str = "cpu", name: str | None = None) -> ModelPursuerPolicy:
+        """Load only the policy of a MADDPG zip (no replay buffer), with ``vecnormalize.pkl`` statistics when
+        they lie next to it."""
+        from sb3_maddpg.maddpg import load_policy
+
+        path = Path(path)
+        policy = load_policy(path, device=device)
+        stats = _find_vecnormalize(path)
+        normalizer = ObservationNormalizer.load(stats) if stats is not None else None
+        return cls(policy, name=name or _model_label(path), normalizer=normalizer)
+
+    def act(
+        self, observations: np.ndarray, pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig
+    ) -> np.ndarray:
+        """Deterministic actions ``[B, N]``; actor ``i`` sees only row ``i`` of the observations."""
+        if config.n_pursuers != self.n_pursuers:
+            raise ValueError(f"the model controls {self.n_pursuers} pursuers, the scenario has {config.n_pursuers}")
+        actions, _ = self.predict(observations, deterministic=True)
+        return np.asarray(actions, dtype=np.float64).reshape(observations.shape[0], self.n_pursuers)
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        """SB3's ``predict`` of the wrapped policy, after the observation normalisation."""
+        obs = np.asarray(observation, dtype=np.float32)
+        if self.normalizer is not None:
+            obs = self.normalizer(obs)
+        return self.policy.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
+
+    def __repr__(self) -> str:
+        return f"ModelPursuerPolicy({self.name!r}, observation={self.observation!r})"
+
+
+def _model_label(path: Path) -> str:
+    stem = path.stem
+    return f"{path.parent.name}/{stem}" if stem in ("best_model", "final_model") and path.parent.name else stem
+
+
+def _find_vecnormalize(model_path: Path) -> Path | None:
+    here = model_path.parent / "vecnormalize.pkl"
+    if here.is_file():
+        return here
+    nested = sorted(model_path.parent.glob("*/vecnormalize.pkl"))  # rl-zoo layout: <run>/<env id>/vecnormalize.pkl
+    return nested[0] if len(nested) == 1 else None
+
+
+def resolve_model_path(model: str | Path) -> Path:
+    """A model zip from a path: the zip itself, or a run directory's ``best_model.zip`` (else
+    ``final_model.zip``)."""
+    path = Path(model)
+    if path.is_dir():
+        for name in ("best_model.zip", "final_model.zip"):
+            if (path / name).is_file():
+                return path / name
+        raise FileNotFoundError(f"run directory {str(path)!r} has neither best_model.zip nor final_model.zip")
+    if path.is_file():
+        return path
+    if path.with_name(path.name + ".zip").is_file():
+        return path.with_name(path.name + ".zip")
+    raise FileNotFoundError(
+        f"model {str(model)!r} does not exist; give a .zip, a run directory, or a scripted policy "
+        f"{list(SCRIPTED_POLICY_NAMES)}"
+    )
+
+
+def load_pursuer_policy(model: str | Path, config: ArenaConfig | None = None, device: str = "cpu") -> PursuerPolicy:
+    """A policy from a scripted name (``"pure_pursuit"``, ``"encircle"``), a MADDPG zip or a run directory."""
+    if isinstance(model, str) and model in SCRIPTED_POLICIES:
+        return ScriptedPursuerPolicy(model, config)
+    return ModelPursuerPolicy.load(resolve_model_path(model), device=device)

@@ -1,0 +1,700 @@
+"""``sb3-maddpg train``: one MADDPG run from a zoo-format YAML entry, in its own run directory.
+
+Run directory (``runs/<name>-<timestamp>/`` by default)::
+
+    config.yml            the resolved entry (zoo format; command-line overrides applied)
+    run.json              env id, seed, evaluation/checkpoint settings, versions, command, resume history
+    tensorboard/MADDPG_1/ SB3's scalars plus per-episode ``episode/*`` and ``eval/*`` scalars
+    checkpoints/          model_<steps>_steps.zip (all), replay_buffer_<steps>_steps.pkl (the latest),
+                          vecnormalize_<steps>_steps.pkl (when normalising)
+    best_model.zip        best periodic evaluation (capture rate, then shorter mean time to capture); best.json
+    final_model.zip       the model at the end (a last checkpoint with the replay buffer is written too)
+    summary.csv           one row per periodic evaluation
+
+Periodic evaluations follow the paper's protocol (:mod:`sb3_maddpg.common.evaluation`): the training scenario
+with the full-strength evader, deterministic actions, the same starts every time. ``--resume RUN_DIR`` loads the
+latest checkpoint (model and replay buffer) and continues to ``n_timesteps`` with ``reset_num_timesteps=False``;
+SIGINT and SIGTERM write a checkpoint before exiting.
+"""
+
+from __future__ import annotations
+
+import csv
+import datetime as dt
+import json
+import os
+import platform
+import re
+import signal
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from pursuit_evasion.config import ArenaConfig, make_config
+from sb3_maddpg.common.evaluation import ConditionResult, run_episodes, summarize
+from sb3_maddpg.common.run_config import (
+    ConfigError,
+    RunConfig,
+    build_callbacks,
+    build_model_kwargs,
+    load_run_config,
+    normalize_kwargs,
+)
+
+__all__ = [
+    "SUMMARY_FIELDS",
+    "TB_LOG_NAME",
+    "Checkpoint",
+    "TrainOptions",
+    "TrainResult",
+    "default_eval_freq",
+    "default_save_freq",
+    "eval_scenario",
+    "latest_checkpoint",
+    "list_checkpoints",
+    "make_train_env",
+    "new_run_dir",
+    "resume_training",
+    "start_training",
+    "versions",
+]
+
+TB_LOG_NAME = "MADDPG"
+SUMMARY_FIELDS: tuple[str, ...] = (
+    "timesteps",
+    "episodes",
+    "session_time_s",
+    "train_ep_reward_mean",
+    "train_capture_rate",
+    "eval_capture_rate",
+    "eval_ci95_low",
+    "eval_ci95_high",
+    "eval_mean_time_to_capture_s",
+    "eval_median_time_to_capture_s",
+    "eval_mean_reward",
+    "new_best",
+)
+_CHECKPOINT = re.compile(r"^model_(\d+)_steps\.zip$")
+
+
+def default_eval_freq(n_timesteps: int) -> int:
+    """Every 25,000 steps, but at least 10 evaluations in a run (and every >= 500 steps)."""
+    return max(500, min(25_000, n_timesteps // 10))
+
+
+def default_save_freq(n_timesteps: int) -> int:
+    """Every 100,000 steps, but at least 4 checkpoints in a run (and every >= 500 steps)."""
+    return max(500, min(100_000, n_timesteps // 4))
+
+
+@dataclass
+class TrainOptions:
+    """Command-line settings of a training run (the hyper-parameters are in the YAML).
+
+    :param config: YAML path (ignored with ``resume``).
+    :param env_id: entry to use (default: the file's only entry).
+    :param seed: seed of the model and the arenas.
+    :param n_timesteps: override of the entry's ``n_timesteps``.
+    :param n_envs: override of the entry's ``n_envs``.
+    :param run_dir: the run directory (default ``<runs_root>/<name>-<timestamp>``); must not hold a run.
+    :param runs_root: parent of the default run directories.
+    :param name: run name (default ``<env id>-seed<seed>``).
+    :param eval_freq: env steps between evaluations (``None``: :func:`default_eval_freq`; 0 disables).
+    :param eval_episodes: episodes per evaluation.
+    :param save_freq: env steps between checkpoints (``None``: :func:`default_save_freq`; 0 disables).
+    :param progress_bar: show SB3's progress bar.
+    :param verbose: SB3 verbosity.
+    :param device: torch device.
+    :param argv: the command line, stored in ``run.json``.
+    """
+
+    config: str | None = None
+    env_id: str | None = None
+    seed: int = 0
+    n_timesteps: int | None = None
+    n_envs: int | None = None
+    run_dir: str | None = None
+    runs_root: str = "runs"
+    name: str | None = None
+    eval_freq: int | None = None
+    eval_episodes: int = 50
+    save_freq: int | None = None
+    progress_bar: bool = False
+    verbose: int = 0
+    device: str = "auto"
+    argv: list[str] = field(default_factory=list)
+
+
+@dataclass
+class TrainResult:
+    """What a finished (or interrupted) run left.
+
+    :param run_dir: the run directory.
+    :param num_timesteps: env steps done in total.
+    :param interrupted: stopped by SIGINT/SIGTERM (a checkpoint was written).
+    :param final_model: ``final_model.zip`` (``None`` when interrupted).
+    :param best: the best periodic evaluation, if any.
+    """
+
+    run_dir: Path
+    num_timesteps: int
+    interrupted: bool
+    final_model: Path | None
+    best: dict[str, Any] | None
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """One checkpoint of a run.
+
+    :param steps: env steps at the checkpoint.
+    :param model: model zip.
+    :param replay_buffer: replay buffer pickle (``None`` when pruned).
+    :param vecnormalize: ``VecNormalize`` statistics, if the run normalises.
+    """
+
+    steps: int
+    model: Path
+    replay_buffer: Path | None
+    vecnormalize: Path | None
+
+
+def versions() -> dict[str, str]:
+    """Versions of Python and of the libraries a run depends on."""
+    import gymnasium
+    import stable_baselines3
+    import torch
+
+    import sb3_maddpg
+
+    found = {
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "numpy": np.__version__,
+        "torch": torch.__version__,
+        "stable_baselines3": stable_baselines3.__version__,
+        "gymnasium": gymnasium.__version__,
+        "sb3_maddpg": sb3_maddpg.__version__,
+    }
+    try:
+        import rl_zoo3
+
+        found["rl_zoo3"] = rl_zoo3.__version__
+    except ImportError:
+        pass
+    return found
+
+
+def new_run_dir(root: str | Path, name: str, now: dt.datetime | None = None) -> Path:
+    """``<root>/<name>-<YYYYmmdd-HHMMSS>`` (a ``-2``, ``-3`` ... suffix if taken)."""
+    stamp = (now or dt.datetime.now()).strftime("%Y%m%d-%H%M%S")
+    base = Path(root) / f"{name}-{stamp}"
+    path, k = base, 1
+    while path.exists():
+        k += 1
+        path = base.with_name(f"{base.name}-{k}")
+    return path
+
+
+def eval_scenario(run_config: RunConfig) -> tuple[ArenaConfig, str, str]:
+    """The evaluation scenario of a run: the training scenario with the full-strength evader.
+
+    :return: ``(config, reward kind, evader name)``.
+    """
+    kwargs = dict(run_config.env_kwargs)
+    condition = kwargs.pop("condition", 1)
+    reward = kwargs.pop("reward", "encircle")
+    evader = kwargs.pop("evader", "voronoi")
+    kwargs.pop("render_mode", None)
+    kwargs.pop("evader_training_scale", None)
+    return make_config(condition, **kwargs), reward, evader
+
+
+def make_train_env(run_config: RunConfig, seed: int) -> Any:
+    """The training VecEnv: ``PursuitEvasionVecEnv`` (``n_envs`` arenas in one batched simulator; arena i
+    seeded ``seed + i``), wrapped in ``VecNormalize`` when the entry normalises."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from pursuit_evasion import PursuitEvasionVecEnv
+
+    kwargs = dict(run_config.env_kwargs)
+    kwargs.pop("render_mode", None)
+    env = PursuitEvasionVecEnv(n_envs=run_config.n_envs, seed=seed, **kwargs)
+    norm = normalize_kwargs(run_config.hyperparams.get("normalize"))
+    if norm is not None:
+        norm.setdefault("gamma", run_config.hyperparams.get("gamma", 0.99))
+        env = VecNormalize(env, **norm)
+    return env
+
+
+def list_checkpoints(run_dir: str | Path) -> list[Checkpoint]:
+    """The run's checkpoints, oldest first."""
+    folder = Path(run_dir) / "checkpoints"
+    found = []
+    for path in folder.glob("model_*_steps.zip") if folder.is_dir() else []:
+        match = _CHECKPOINT.match(path.name)
+        if match is None:
+            continue
+        steps = int(match.group(1))
+        buffer = folder / f"replay_buffer_{steps}_steps.pkl"
+        norm = folder / f"vecnormalize_{steps}_steps.pkl"
+        found.append(Checkpoint(steps, path, buffer if buffer.is_file() else None, norm if norm.is_file() else None))
+    return sorted(found, key=lambda c: c.steps)
+
+
+def latest_checkpoint(run_dir: str | Path) -> Checkpoint:
+    """The newest checkpoint that has its replay buffer (what ``--resume`` continues from)."""
+    complete = [c for c in list_checkpoints(run_dir) if c.replay_buffer is not None]
+    if not complete:
+        raise FileNotFoundError(f"{run_dir}: no checkpoint with a replay buffer in checkpoints/; nothing to resume")
+    return complete[-1]
+
+
+def _atomic(path: Path, write: Callable[[Path], None]) -> None:
+    """Write through a temporary file in the same folder, then rename: a kill never leaves half a file."""
+    tmp = path.with_name(f".partial-{path.stem}{path.suffix}")
+    write(tmp)
+    os.replace(tmp, path)
+
+
+def _tensorboard_writer(model: Any) -> Any:
+    from stable_baselines3.common.logger import TensorBoardOutputFormat
+
+    for output in model.logger.output_formats:
+        if isinstance(output, TensorBoardOutputFormat):
+            return output.writer
+    return None
+
+
+def _callback_classes() -> tuple[type, type, type]:
+    """The three callbacks of a run (classes built here so that importing this module needs no SB3)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class EpisodeLogCallback(BaseCallback):
+        """Write every finished training episode's reward, length and capture to tensorboard (``episode/*``),
+        at the step it ended (the data of Fig. 1's training curve)."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.writer: Any = None
+
+        def _on_training_start(self) -> None:
+            self.writer = _tensorboard_writer(self.model)
+
+        def _on_step(self) -> bool:
+            if self.writer is None:
+                return True
+            for info, done in zip(self.locals["infos"], self.locals["dones"], strict=True):
+                episode = info.get("episode")
+                if done and episode is not None:
+                    step = self.num_timesteps
+                    self.writer.add_scalar("episode/reward", episode["r"], step)
+                    self.writer.add_scalar("episode/length", episode["l"], step)
+                    self.writer.add_scalar("episode/captured", float(bool(info.get("is_success"))), step)
+            return True
+
+        def _on_rollout_end(self) -> None:
+            if self.writer is not None:
+                self.writer.flush()
+
+    class PaperEvalCallback(BaseCallback):
+        """Every ``eval_freq`` env steps and at the end, evaluate the deterministic policy with the paper's
+        protocol; log ``eval/*``, append a row to ``summary.csv``, keep ``best_model.zip``.
+
+        :param run_dir: the run directory.
+        :param config: evaluation scenario (full-strength evader).
+        :param reward: observation kind.
+        :param evader: evader name.
+        :param eval_freq: env steps between evaluations.
+        :param n_episodes: episodes per evaluation.
+        :param seed: seed of the evaluation starts (the same every time).
+        :param best: the best evaluation so far (from ``best.json`` when resuming).
+        """
+
+        def __init__(
+            self,
+            run_dir: Path,
+            config: ArenaConfig,
+            reward: str,
+            evader: str,
+            eval_freq: int,
+            n_episodes: int,
+            seed: int,
+            best: dict[str, Any] | None = None,
+        ) -> None:
+            super().__init__()
+            self.run_dir = run_dir
+            self.config = config
+            self.reward = reward
+            self.evader = evader
+            self.eval_freq = eval_freq
+            self.n_episodes = n_episodes
+            self.seed = seed
+            self.best = best
+            self.next_eval = 0
+            self.last_eval_step = -1
+            self.start_time = time.time()
+
+        def _on_training_start(self) -> None:
+            self.next_eval = (self.num_timesteps // self.eval_freq + 1) * self.eval_freq
+            self.start_time = time.time()
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= self.next_eval:
+                self.next_eval = (self.num_timesteps // self.eval_freq + 1) * self.eval_freq
+                self.evaluate()
+            return True
+
+        def _on_training_end(self) -> None:
+            if self.last_eval_step != self.num_timesteps:  # the final model gets its evaluation too
+                self.evaluate()
+
+        def evaluate(self) -> ConditionResult:
+            from sb3_maddpg.common.policies import ModelPursuerPolicy, ObservationNormalizer
+
+            vec_normalize = self.model.get_vec_normalize_env()
+            normalizer = None
+            if vec_normalize is not None and vec_normalize.norm_obs:
+                rms = vec_normalize.obs_rms
+                normalizer = ObservationNormalizer(rms.mean, rms.var, vec_normalize.clip_obs, vec_normalize.epsilon)
+            self.last_eval_step = self.num_timesteps
+            policy = ModelPursuerPolicy(self.model.policy, name="model", normalizer=normalizer)
+            self.model.policy.set_training_mode(False)
+            start = time.perf_counter()
+            outcomes = run_episodes(policy, self.config, self.reward, self.evader, self.n_episodes, self.seed)
+            result = summarize(
+                outcomes, self.config, "model", None, self.reward, self.evader, self.seed, time.perf_counter() - start
+            )
+            self.log(result, outcomes.returns)
+            return result
+
+        def log(self, result: ConditionResult, returns: np.ndarray) -> None:
+            step = self.num_timesteps
+            scalars = {
+                "eval/capture_rate": result.capture_rate,
+                "eval/capture_rate_ci95_low": result.capture_rate_ci95[0],
+                "eval/capture_rate_ci95_high": result.capture_rate_ci95[1],
+                "eval/mean_reward": result.mean_return,
+            }
+            if result.mean_time_to_capture_s is not None:
+                scalars["eval/mean_time_to_capture"] = result.mean_time_to_capture_s
+            for key, value in scalars.items():  # stdout at the next dump; tensorboard below, once per evaluation
+                self.logger.record(key, value, exclude="tensorboard")
+            writer = _tensorboard_writer(self.model)
+            if writer is not None:
+                for key, value in scalars.items():
+                    writer.add_scalar(key, value, step)
+                for value in returns:
+                    writer.add_scalar("eval/episode_reward", float(value), step)
+                writer.flush()
+            score = [result.capture_rate, -(result.mean_time_to_capture_s or float(self.config.max_steps))]
+            new_best = self.best is None or score > self.best["score"]
+            if new_best:
+                self.best = {
+                    "score": score,
+                    "timesteps": step,
+                    "capture_rate": result.capture_rate,
+                    "capture_rate_ci95": result.capture_rate_ci95,
+                    "mean_time_to_capture_s": result.mean_time_to_capture_s,
+                    "mean_reward": result.mean_return,
+                    "n_episodes": result.n_episodes,
+                }
+                _atomic(self.run_dir / "best_model.zip", self.model.save)
+                _save_vecnormalize(self.model, self.run_dir / "vecnormalize.pkl")
+                (self.run_dir / "best.json").write_text(json.dumps(self.best, indent=2))
+            ep_rewards = [e["r"] for e in self.model.ep_info_buffer or []]
+            row = {
+                "timesteps": step,
+                "episodes": self.model._episode_num,
+                "session_time_s": round(time.time() - self.start_time, 3),
+                "train_ep_reward_mean": _mean(ep_rewards),
+                "train_capture_rate": _mean(list(self.model.ep_success_buffer or [])),
+                "eval_capture_rate": result.capture_rate,
+                "eval_ci95_low": result.capture_rate_ci95[0],
+                "eval_ci95_high": result.capture_rate_ci95[1],
+                "eval_mean_time_to_capture_s": result.mean_time_to_capture_s,
+                "eval_median_time_to_capture_s": result.median_time_to_capture_s,
+                "eval_mean_reward": result.mean_return,
+                "new_best": new_best,
+            }
+            _append_summary(self.run_dir / "summary.csv", row)
+            low, high = result.capture_rate_ci95
+            print(  # one line per evaluation, whatever the SB3 verbosity
+                f"eval @ {step} steps: capture rate {100 * result.capture_rate:.1f}% (95% CI {100 * low:.1f}-"
+                f"{100 * high:.1f}), mean time to capture {_fmt(result.mean_time_to_capture_s)} s, mean reward "
+                f"{result.mean_return:.1f}" + (" (new best)" if new_best else ""),
+                flush=True,
+            )
+
+    class ResumableCheckpointCallback(BaseCallback):
+        """Every ``save_freq`` env steps, write model, replay buffer and ``VecNormalize`` statistics to
+        ``checkpoints/`` (each through a temporary file), then delete older replay buffers (model zips stay).
+
+        :param run_dir: the run directory.
+        :param save_freq: env steps between checkpoints (0: only :meth:`save` calls).
+        """
+
+        def __init__(self, run_dir: Path, save_freq: int) -> None:
+            super().__init__()
+            self.folder = run_dir / "checkpoints"
+            self.save_freq = save_freq
+            self.next_save = 0
+
+        def _on_training_start(self) -> None:
+            if self.save_freq > 0:
+                self.next_save = (self.num_timesteps // self.save_freq + 1) * self.save_freq
+
+        def _on_step(self) -> bool:
+            if self.save_freq > 0 and self.num_timesteps >= self.next_save:
+                self.next_save = (self.num_timesteps // self.save_freq + 1) * self.save_freq
+                self.save()
+            return True
+
+        def save(self) -> Checkpoint:
+            return save_checkpoint(self.model, self.folder.parent)
+
+    return EpisodeLogCallback, PaperEvalCallback, ResumableCheckpointCallback
+
+
+def save_checkpoint(model: Any, run_dir: Path) -> Checkpoint:
+    """Write a checkpoint (model, replay buffer, ``VecNormalize``) at the model's step count; prune old buffers."""
+    folder = Path(run_dir) / "checkpoints"
+    folder.mkdir(parents=True, exist_ok=True)
+    steps = int(model.num_timesteps)
+    model_path = folder / f"model_{steps}_steps.zip"
+    buffer_path = folder / f"replay_buffer_{steps}_steps.pkl"
+    norm_path = folder / f"vecnormalize_{steps}_steps.pkl"
+    _atomic(buffer_path, model.save_replay_buffer)
+    has_norm = _save_vecnormalize(model, norm_path)
+    _atomic(model_path, model.save)
+    for old in folder.glob("replay_buffer_*_steps.pkl"):
+        if old != buffer_path:
+            old.unlink()
+    return Checkpoint(steps, model_path, buffer_path, norm_path if has_norm else None)
+
+
+def _save_vecnormalize(model: Any, path: Path) -> bool:
+    vec_normalize = model.get_vec_normalize_env()
+    if vec_normalize is None:
+        return False
+    _atomic(path, vec_normalize.save)
+    return True
+
+
+def _mean(values: Sequence[float]) -> float | None:
+    return float(np.mean(values)) if len(values) else None
+
+
+def _fmt(value: float | None) -> str:
+    return "-" if value is None else f"{value:.2f}"
+
+
+def _append_summary(path: Path, row: dict[str, Any]) -> None:
+    new = not path.is_file()
+    with open(path, "a", newline="") as file:
+        writer = csv.DictWriter(file, fieldnames=SUMMARY_FIELDS)
+        if new:
+            writer.writeheader()
+        writer.writerow({key: "" if row[key] is None else row[key] for key in SUMMARY_FIELDS})
+
+
+@contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """Turn SIGTERM into ``KeyboardInterrupt`` (so a killed run writes its checkpoint), restored afterwards."""
+
+    def handler(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _write_run_json(run_dir: Path, data: dict[str, Any]) -> None:
+    _atomic(run_dir / "run.json", lambda p: p.write_text(json.dumps(data, indent=2)))
+
+
+def _check_int(name: str, value: Any, low: int) -> None:
+    if value is not None and (not isinstance(value, int) or isinstance(value, bool) or value < low):
+        raise ConfigError(f"{name} must be an int >= {low}, got {value!r}")
+
+
+def _learn(
+    model: Any,
+    run_dir: Path,
+    run: dict[str, Any],
+    run_config: RunConfig,
+    best: dict[str, Any] | None,
+    progress_bar: bool,
+    reset_num_timesteps: bool,
+) -> TrainResult:
+    episode_cb, eval_cb_class, checkpoint_cb_class = _callback_classes()
+    callbacks = [episode_cb()]
+    eval_cb = None
+    if run["eval_freq"] > 0:
+        config, reward, evader = eval_scenario(run_config)
+        eval_cb = eval_cb_class(
+            run_dir, config, reward, evader, run["eval_freq"], run["eval_episodes"], run["eval_seed"], best
+        )
+        callbacks.append(eval_cb)
+    checkpoint_cb = checkpoint_cb_class(run_dir, run["save_freq"])
+    callbacks.append(checkpoint_cb)
+    callbacks += build_callbacks(run_config.hyperparams.get("callback"))
+    remaining = run_config.n_timesteps - (0 if reset_num_timesteps else int(model.num_timesteps))
+    interrupted = False
+    with _sigterm_as_interrupt():
+        try:
+            model.learn(
+                remaining,
+                callback=callbacks,
+                tb_log_name=TB_LOG_NAME,
+                reset_num_timesteps=reset_num_timesteps,
+                progress_bar=progress_bar,
+            )
+        except KeyboardInterrupt:
+            interrupted = True
+    checkpoint = save_checkpoint(model, run_dir)
+    final = None
+    if not interrupted:
+        final = run_dir / "final_model.zip"
+        _atomic(final, model.save)
+        _save_vecnormalize(model, run_dir / "vecnormalize_final.pkl")
+    run["sessions"][-1].update(
+        {"ended": dt.datetime.now().isoformat(timespec="seconds"), "num_timesteps": checkpoint.steps}
+    )
+    run["sessions"][-1]["status"] = "interrupted" if interrupted else "finished"
+    _write_run_json(run_dir, run)
+    model.env.close()
+    return TrainResult(run_dir, checkpoint.steps, interrupted, final, eval_cb.best if eval_cb else best)
+
+
+def start_training(options: TrainOptions) -> TrainResult:
+    """Validate the config, create the run directory, train (see the module docstring)."""
+    import torch as th
+    from stable_baselines3.common.utils import set_random_seed
+
+    from sb3_maddpg.maddpg import MADDPG
+
+    if options.config is None:
+        raise ConfigError("train needs a CONFIG (zoo-format YAML) or --resume RUN_DIR")
+    _check_int("--seed", options.seed, 0)
+    _check_int("--n-timesteps", options.n_timesteps, 1)
+    _check_int("--n-envs", options.n_envs, 1)
+    _check_int("--eval-freq", options.eval_freq, 0)
+    _check_int("--eval-episodes", options.eval_episodes, 1)
+    _check_int("--save-freq", options.save_freq, 0)
+    overrides = {"n_timesteps": options.n_timesteps, "n_envs": options.n_envs}
+    run_config = load_run_config(options.config, options.env_id, overrides)
+    name = options.name or f"{run_config.env_id}-seed{options.seed}"
+    run_dir = Path(options.run_dir) if options.run_dir else new_run_dir(options.runs_root, name)
+    if run_dir.exists() and any(run_dir.iterdir()):
+        raise ConfigError(f"run directory {str(run_dir)!r} is not empty; use --resume {run_dir} to continue it")
+    n = run_config.n_timesteps
+    run = {
+        "env_id": run_config.env_id,
+        "config_source": str(options.config),
+        "seed": options.seed,
+        "n_timesteps": n,
+        "eval_freq": default_eval_freq(n) if options.eval_freq is None else options.eval_freq,
+        "eval_episodes": options.eval_episodes,
+        "eval_seed": options.seed,
+        "save_freq": default_save_freq(n) if options.save_freq is None else options.save_freq,
+        "device": options.device,
+        "versions": versions(),
+        "sessions": [
+            {"started": dt.datetime.now().isoformat(timespec="seconds"), "argv": options.argv, "from_steps": 0}
+        ],
+    }
+    env = make_train_env(run_config, options.seed)
+    policy, kwargs = build_model_kwargs(run_config.hyperparams, int(np.prod(env.action_space.shape)))
+    set_random_seed(options.seed)
+    th.set_num_threads(1)
+    model = MADDPG(  # before the run directory exists: a value MADDPG refuses leaves nothing behind
+        policy,
+        env,
+        seed=options.seed,
+        verbose=options.verbose,
+        device=options.device,
+        tensorboard_log=str(run_dir / "tensorboard"),
+        **kwargs,
+    )
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "config.yml").write_text(run_config.to_yaml())
+    _write_run_json(run_dir, run)
+    return _learn(model, run_dir, run, run_config, None, options.progress_bar, reset_num_timesteps=True)
+
+
+def resume_training(
+    run_dir: str | Path,
+    n_timesteps: int | None = None,
+    progress_bar: bool = False,
+    verbose: int | None = None,
+    argv: Sequence[str] = (),
+) -> TrainResult:
+    """Continue a run from its latest checkpoint (model and replay buffer), with ``reset_num_timesteps=False``.
+
+    :param run_dir: the run directory.
+    :param n_timesteps: a new total (to extend a finished run); default the run's.
+    :param progress_bar: show SB3's progress bar.
+    :param verbose: SB3 verbosity (default: the saved model's).
+    :param argv: the command line, stored in ``run.json``.
+    """
+    import torch as th
+    from stable_baselines3.common.utils import set_random_seed
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from sb3_maddpg.maddpg import MADDPG
+
+    run_dir = Path(run_dir)
+    if not (run_dir / "run.json").is_file() or not (run_dir / "config.yml").is_file():
+        raise FileNotFoundError(f"{str(run_dir)!r} is not a run directory (no run.json and config.yml)")
+    _check_int("--n-timesteps", n_timesteps, 1)
+    run = json.loads((run_dir / "run.json").read_text())
+    run_config = load_run_config(run_dir / "config.yml", run["env_id"], {"n_timesteps": n_timesteps})
+    if n_timesteps is not None:
+        run["n_timesteps"] = n_timesteps
+        (run_dir / "config.yml").write_text(run_config.to_yaml())
+    checkpoint = latest_checkpoint(run_dir)
+    if checkpoint.steps >= run_config.n_timesteps:
+        raise ConfigError(
+            f"{run_dir}: already at {checkpoint.steps} of n_timesteps={run_config.n_timesteps} steps; "
+            "pass --n-timesteps to train longer"
+        )
+    # A continuation, not a replay: new starts, drawn from a seed that differs per session.
+    session_seed = int(run["seed"]) + 1_000_003 * len(run["sessions"])
+    env = make_train_env(run_config, session_seed)
+    if isinstance(env, VecNormalize):
+        if checkpoint.vecnormalize is None:
+            raise FileNotFoundError(f"{checkpoint.model}: the run normalises but has no vecnormalize checkpoint")
+        env = VecNormalize.load(str(checkpoint.vecnormalize), env.venv)
+    kwargs: dict[str, Any] = {"tensorboard_log": str(run_dir / "tensorboard")}
+    if verbose is not None:
+        kwargs["verbose"] = verbose
+    set_random_seed(session_seed)
+    th.set_num_threads(1)
+    model = MADDPG.load(checkpoint.model, env=env, device=run.get("device", "auto"), **kwargs)
+    model.load_replay_buffer(checkpoint.replay_buffer)
+    model.set_random_seed(session_seed)
+    run["sessions"].append(
+        {
+            "started": dt.datetime.now().isoformat(timespec="seconds"),
+            "argv": list(argv),
+            "from_steps": checkpoint.steps,
+            "seed": session_seed,
+        }
+    )
+    _write_run_json(run_dir, run)
+    best_path = run_dir / "best.json"
+    best = json.loads(best_path.read_text()) if best_path.is_file() else None
+    return _learn(model, run_dir, run, run_config, best, progress_bar, reset_num_timesteps=False)

@@ -1,0 +1,142 @@
+"""What the deploy runner drives robots with: a trained MADDPG policy or a scripted controller.
+
+Both sit behind :class:`DeployPolicy`. A trained policy is decentralised: actor ``i`` sees only robot
+``i``'s observation (paper 3.6). A scripted controller (``pursuit_evasion.scripted``) reads the poses.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from pursuit_evasion import REWARD_KINDS, ArenaConfig
+
+SCRIPTED_POLICIES: tuple[str, ...] = ("pure_pursuit", "encircle")
+
+
+@runtime_checkable
+class DeployPolicy(Protocol):
+    """Turn commands for every pursuer from one tick's observations and poses (simulation units).
+
+    ``observation`` names the observation function the policy reads (``"encircle"`` | ``"standard"``),
+    or is ``None`` when the policy does not read observations.
+    """
+
+    observation: str | None
+
+    def actions(
+        self,
+        observations: np.ndarray,
+        pursuer_poses: np.ndarray,
+        evader_pose: np.ndarray,
+        config: ArenaConfig,
+    ) -> np.ndarray:
+        """``[N]`` turns in [-1, 1] from ``[N, obs_dim]`` observations, ``[N, 3]`` and ``[3]`` poses."""
+        ...
+
+
+class AgentActor(Protocol):
+    """The part of ``MADDPGPolicy`` the deploy layer uses."""
+
+    def agent_action(self, agent_index: int, observation: np.ndarray) -> np.ndarray:
+        """Actor ``agent_index``'s deterministic action for that agent's own observation."""
+        ...
+
+
+class ModelPolicy:
+    """A trained policy: each actor runs alone on its own robot's observation.
+
+    :param policy: an object with ``agent_action(agent_index, observation) -> action`` (``MADDPGPolicy``).
+    :param observation: the observation the model was trained on, ``"encircle"`` or ``"standard"``.
+    """
+
+    def __init__(self, policy: AgentActor, observation: str = "encircle") -> None:
+        if observation not in REWARD_KINDS:
+            raise ValueError(f"unknown observation {observation!r}; expected one of {list(REWARD_KINDS)}")
+        if not callable(getattr(policy, "agent_action", None)):
+            raise TypeError(f"policy {type(policy).__name__} has no agent_action(agent_index, observation) method")
+        self.policy = policy
+        self.observation: str | None = observation
+
+    @classmethod
+    def load(cls, path: str | Path, observation: str | None = None, device: str = "cpu") -> ModelPolicy:
+        """Load only the policy from an SB3 zip (no replay buffer); infer the observation if ``None``."""
+        from sb3_maddpg.maddpg import load_policy
+
+        policy = load_policy(path, device=device)
+        return cls(policy, observation if observation is not None else infer_observation(policy))
+
+    def actions(
+        self,
+        observations: np.ndarray,
+        pursuer_poses: np.ndarray,
+        evader_pose: np.ndarray,
+        config: ArenaConfig,
+    ) -> np.ndarray:
+        """Actor ``i`` on ``observations[i]`` for every ``i`` (one scalar turn each)."""
+        out = np.empty(len(observations), dtype=np.float64)
+        for i, obs in enumerate(observations):
+            action = np.asarray(self.policy.agent_action(i, np.asarray(obs, dtype=np.float32)), dtype=np.float64)
+            if action.size != 1:
+                raise ValueError(f"actor {i} returned {action.size} values, expected one turn command")
+            out[i] = action.reshape(-1)[0]
+        return out
+
+
+class ScriptedPolicy:
+    """A scripted pursuer controller of ``pursuit_evasion.scripted`` (centralised: reads all poses).
+
+    :param name: ``"pure_pursuit"`` or ``"encircle"``.
+    """
+
+    observation: str | None = None
+
+    def __init__(self, name: str) -> None:
+        if name not in SCRIPTED_POLICIES:
+            raise ValueError(f"unknown scripted policy {name!r}; expected one of {list(SCRIPTED_POLICIES)}")
+        from pursuit_evasion import scripted
+
+        self.name = name
+        self._fn = getattr(scripted, name)
+
+    def actions(
+        self,
+        observations: np.ndarray,
+        pursuer_poses: np.ndarray,
+        evader_pose: np.ndarray,
+        config: ArenaConfig,
+    ) -> np.ndarray:
+        """The controller's turns for this one arena."""
+        turns = self._fn(pursuer_poses[None], evader_pose[None], config)
+        return np.asarray(turns, dtype=np.float64)[0]
+
+
+def infer_observation(policy: Any, n_pursuers: int | None = None) -> str:
+    """Which observation (``"encircle"`` | ``"standard"``) matches the policy's observation space."""
+    from pursuit_evasion.observations import observation_dim
+
+    space = getattr(policy, "observation_space", None)
+    shape = getattr(space, "shape", None)
+    if not shape:
+        raise ValueError("cannot infer the observation: the policy has no observation_space; pass observation=")
+    n = int(shape[0]) if len(shape) == 2 else n_pursuers
+    if n is None:
+        raise ValueError(f"cannot infer the number of pursuers from shape {tuple(shape)}; pass n_pursuers=")
+    matches = [kind for kind in REWARD_KINDS if observation_dim(kind, n) == shape[-1]]
+    if len(matches) != 1:
+        raise ValueError(
+            f"cannot infer the observation from shape {tuple(shape)} (matches {matches}); pass one of "
+            f"{list(REWARD_KINDS)}"
+        )
+    return matches[0]
+
+
+def make_policy(model: str | Path | None, scripted: str | None, observation: str | None = None) -> DeployPolicy:
+    """A :class:`ModelPolicy` from a zip or a :class:`ScriptedPolicy` by name (exactly one of them)."""
+    if (model is None) == (scripted is None):
+        raise ValueError(f"give exactly one of a model zip or a scripted policy ({list(SCRIPTED_POLICIES)})")
+    if scripted is not None:
+        return ScriptedPolicy(scripted)
+    return ModelPolicy.load(model, observation=observation)

@@ -1,0 +1,488 @@
+"""MADDPG (Lowe et al. 2017) as a Stable-Baselines3 off-policy algorithm, with the MATD3 options."""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayBufferSamples, Schedule
+from stable_baselines3.common.utils import FloatSchedule, safe_mean, update_learning_rate
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize, unwrap_vec_normalize
+
+from sb3_maddpg.common.buffers import MultiAgentReplayBuffer
+from sb3_maddpg.common.noise import paper_ou_noise
+from sb3_maddpg.common.utils import multi_agent_dims
+from sb3_maddpg.maddpg.policies import (
+    MADDPG_FORMAT_VERSION,
+    MADDPGPolicy,
+    MlpPolicy,
+    MultiAgentActor,
+    MultiAgentCritic,
+)
+
+SelfMADDPG = TypeVar("SelfMADDPG", bound="MADDPG")
+
+#: Orders of the actor and critic updates within one gradient step (see the ``actor_update`` parameter).
+ACTOR_UPDATES: tuple[str, ...] = ("after_critic", "with_critic")
+
+#: ``action_noise`` names that build the paper's Ornstein-Uhlenbeck noise (sigma 0.2, theta 0.15, Table 1).
+OU_NOISE_NAMES: tuple[str, ...] = ("ornstein-uhlenbeck", "ou")
+
+
+def _check_number(name: str, value: Any, low: float, high: float = float("inf"), *, integer: bool = False) -> None:
+    kind = "an int" if integer else "a number"
+    ok_type = isinstance(value, int | np.integer) if integer else isinstance(value, int | float | np.number)
+    if isinstance(value, bool) or not ok_type or not (low <= value <= high) or not np.isfinite(value):
+        bounds = f">= {low}" if high == float("inf") else f"in [{low}, {high}]"
+        raise ValueError(f"{name} must be {kind} {bounds}, got {value!r}")
+
+
+class MADDPG(OffPolicyAlgorithm):
+    """
+    Multi-Agent Deep Deterministic Policy Gradient (MADDPG), with the MATD3 extensions as options.
+
+    Decentralised actors ``mu_i(o_i)`` and per-agent centralised critics ``Q_i(o_1..o_N, a_1..a_N)`` trained
+    on per-agent rewards (equations (4)-(6) of the paper). The environment follows the convention:
+    observation ``Box(N, obs_dim)``, flat action ``Box(N * act_dim,)``, scalar team reward and
+    ``info["agent_rewards"]`` of shape ``[N]``. Defaults are the paper's Table 1.
+
+    Paper: https://arxiv.org/abs/1706.02275 (MADDPG), https://arxiv.org/abs/1910.01465 (MATD3)
+
+    :param policy: The policy model to use (``"MlpPolicy"`` or a ``MADDPGPolicy`` subclass)
+    :param env: The environment to learn from (if registered in Gym, can be str)
+    :param learning_rate: learning rate of the actors' Adam optimizer (Table 1: 1e-4),
+        it can be a function of the current progress remaining (from 1 to 0)
+    :param critic_learning_rate: learning rate of the critics' optimizer (Table 1: 3e-4), a float or a
+        schedule; ``None`` uses ``learning_rate``
+    :param buffer_size: size of the replay buffer (Table 1: 1e6)
+    :param learning_starts: how many steps of the model to collect transitions for before learning starts
+        (uniform random actions until then)
+    :param batch_size: Minibatch size for each gradient update (Table 1: 256)
+    :param tau: the soft update coefficient ("Polyak update", between 0 and 1; Table 1: 0.001)
+    :param gamma: the discount factor (Table 1: 0.99)
+    :param train_freq: Update the model every ``train_freq`` steps. Alternatively pass a tuple of frequency and unit
+        like ``(5, "step")`` or ``(2, "episode")``.
+    :param gradient_steps: How many gradient steps to do after each rollout (see ``train_freq``)
+        Set to ``-1`` means to do as many gradient steps as steps done in the environment
+        during the rollout.
+    :param action_noise: the exploration noise added to the (scaled) actions: ``"ornstein-uhlenbeck"``
+        (default; the paper's OU process with sigma 0.2, theta 0.15 in TF-Agents' form, one independent
+        process per action dimension, reset per env at episode end, see ``paper_ou_noise``), any SB3
+        ``ActionNoise`` sized ``N * act_dim``, or ``None`` for no noise
+    :param replay_buffer_class: Replay buffer class to use; must be a ``MultiAgentReplayBuffer`` (the
+        default when ``None``), which stores the per-agent rewards.
+    :param replay_buffer_kwargs: Keyword arguments to pass to the replay buffer on creation.
+    :param optimize_memory_usage: Enable a memory efficient variant of the replay buffer
+        at a cost of more complexity.
+        See https://github.com/DLR-RM/stable-baselines3/issues/37#issuecomment-637501195
+    :param target_update_interval: soft-update the target networks (with ``tau``) every this many gradient
+        steps, as TF-Agents' ``target_update_period`` (Table 1: 100)
+    :param policy_delay: update the actors once every ``policy_delay`` critic updates (1: MADDPG; MATD3: 2)
+    :param target_policy_noise: standard deviation of the Gaussian noise added to the target actions
+        (target policy smoothing; 0: MADDPG; MATD3: 0.2)
+    :param target_noise_clip: limit for the absolute value of the target policy smoothing noise
+    :param actor_update: ``"after_critic"`` (default, the paper's and TF-Agents' order: the actor loss uses the
+        critics just updated on the same batch) or ``"with_critic"`` (both losses from the same parameters,
+        one backward pass; the actor loss reuses the critics' forward pass up to the action layer, which saves
+        about a third of the update's arithmetic; the actor then follows the critic of one step before)
+    :param torch_threads: number of intra-op threads torch uses, set with ``th.set_num_threads`` when the
+        model is set up (1 by default: these networks are small, a second thread gained <= 10% on a 2-core
+        machine and collapsed under load); ``None`` leaves torch's setting alone
+    :param stats_window_size: Window size for the rollout logging, specifying the number of episodes to average
+        the reported success rate (capture rate), mean episode length, and mean reward over
+    :param tensorboard_log: the log location for tensorboard (if None, no logging)
+    :param policy_kwargs: additional arguments to be passed to the policy on creation (``net_arch``,
+        ``critic_action_layer``, ``n_critics``, ``share_actor``, ``share_critic``, ``append_agent_id``,
+        ``critic_input``, ... see ``MADDPGPolicy``)
+    :param verbose: Verbosity level: 0 for no output, 1 for info messages (such as device or wrappers used), 2 for
+        debug messages
+    :param seed: Seed for the pseudo random generators
+    :param device: Device (cpu, cuda, ...) on which the code should be run.
+        Setting it to auto, the code will be run on the GPU if possible.
+    :param _init_setup_model: Whether or not to build the network at the creation of the instance
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": MlpPolicy}
+    policy: MADDPGPolicy
+    actor: MultiAgentActor
+    actor_target: MultiAgentActor
+    critic: MultiAgentCritic
+    critic_target: MultiAgentCritic
+
+    def __init__(
+        self,
+        policy: str | type[MADDPGPolicy],
+        env: GymEnv | str,
+        learning_rate: float | Schedule = 1e-4,
+        critic_learning_rate: float | Schedule | None = 3e-4,
+        buffer_size: int = 1_000_000,
+        learning_starts: int = 100,
+        batch_size: int = 256,
+        tau: float = 0.001,
+        gamma: float = 0.99,
+        train_freq: int | tuple[int, str] = 1,
+        gradient_steps: int = 1,
+        action_noise: ActionNoise | str | None = "ornstein-uhlenbeck",
+        replay_buffer_class: type[ReplayBuffer] | None = None,
+        replay_buffer_kwargs: dict[str, Any] | None = None,
+        optimize_memory_usage: bool = False,
+        target_update_interval: int = 100,
+        policy_delay: int = 1,
+        target_policy_noise: float = 0.0,
+        target_noise_clip: float = 0.5,
+        actor_update: str = "after_critic",
+        torch_threads: int | None = 1,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "auto",
+        _init_setup_model: bool = True,
+    ) -> None:
+        if isinstance(action_noise, str) and action_noise not in OU_NOISE_NAMES:
+            raise ValueError(
+                f"action_noise must be an SB3 ActionNoise, None or one of {OU_NOISE_NAMES}, got {action_noise!r}"
+            )
+        if action_noise is not None and not isinstance(action_noise, str | ActionNoise):
+            raise ValueError(f"action_noise must be an SB3 ActionNoise, None or a name, got {action_noise!r}")
+        _check_number("buffer_size", buffer_size, 1, integer=True)
+        _check_number("batch_size", batch_size, 1, integer=True)
+        _check_number("learning_starts", learning_starts, 0, integer=True)
+        _check_number("tau", tau, 0.0, 1.0)
+        _check_number("gamma", gamma, 0.0, 1.0)
+        _check_number("target_update_interval", target_update_interval, 1, integer=True)
+        _check_number("policy_delay", policy_delay, 1, integer=True)
+        _check_number("target_policy_noise", target_policy_noise, 0.0)
+        _check_number("target_noise_clip", target_noise_clip, 0.0)
+        if torch_threads is not None:
+            _check_number("torch_threads", torch_threads, 1, integer=True)
+        if actor_update not in ACTOR_UPDATES:
+            raise ValueError(f"actor_update must be one of {ACTOR_UPDATES}, got {actor_update!r}")
+        if replay_buffer_class is not None and not (
+            isinstance(replay_buffer_class, type) and issubclass(replay_buffer_class, MultiAgentReplayBuffer)
+        ):
+            raise ValueError(
+                f"replay_buffer_class must be MultiAgentReplayBuffer or a subclass (it stores the per-agent "
+                f"rewards), got {replay_buffer_class!r}"
+            )
+        super().__init__(
+            policy,
+            env,
+            learning_rate,
+            buffer_size,
+            learning_starts,
+            batch_size,
+            tau,
+            gamma,
+            train_freq,
+            gradient_steps,
+            action_noise=None,
+            replay_buffer_class=replay_buffer_class,
+            replay_buffer_kwargs=replay_buffer_kwargs,
+            optimize_memory_usage=optimize_memory_usage,
+            n_steps=1,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            device=device,
+            seed=seed,
+            sde_support=False,
+            supported_action_spaces=(spaces.Box,),
+            support_multi_env=True,
+        )
+        # Converted to a noise object in _setup_model, once the action space is known
+        self.action_noise = action_noise  # type: ignore[assignment]
+        self.critic_learning_rate = critic_learning_rate
+        self.target_update_interval = target_update_interval
+        self.policy_delay = policy_delay
+        self.target_policy_noise = target_policy_noise
+        self.target_noise_clip = target_noise_clip
+        self.actor_update = actor_update
+        self.torch_threads = torch_threads
+        self.maddpg_format_version = MADDPG_FORMAT_VERSION
+        self._capture_length_buffer: deque | None = None
+        if self.env is not None:
+            multi_agent_dims(self.observation_space, self.action_space)
+            self._check_vec_normalize()
+
+        if _init_setup_model:
+            self._setup_model()
+
+    def _check_vec_normalize(self, vec_normalize: VecNormalize | None = None) -> None:
+        if vec_normalize is None:
+            vec_normalize = self._vec_normalize_env
+        if isinstance(vec_normalize, VecNormalize) and vec_normalize.norm_reward:
+            raise ValueError(
+                "VecNormalize(norm_reward=True) is not supported by MADDPG: it normalises the scalar team reward, "
+                "but MADDPG learns from info['agent_rewards'] (per agent). Use VecNormalize(..., norm_reward=False) "
+                "(observation normalisation works) or scale the rewards in the environment."
+            )
+
+    def _setup_model(self) -> None:
+        version = getattr(self, "maddpg_format_version", MADDPG_FORMAT_VERSION)
+        if version > MADDPG_FORMAT_VERSION:
+            raise ValueError(
+                f"this model was saved with MADDPG format version {version}; this sb3_maddpg reads up to "
+                f"{MADDPG_FORMAT_VERSION}: upgrade sb3_maddpg"
+            )
+        self.n_agents, self.agent_obs_dim, self.agent_act_dim = multi_agent_dims(
+            self.observation_space, self.action_space
+        )
+        if self.torch_threads is not None:
+            th.set_num_threads(self.torch_threads)
+        if self.replay_buffer_class is None:
+            self.replay_buffer_class = MultiAgentReplayBuffer
+        if isinstance(self.action_noise, str):
+            self.action_noise = paper_ou_noise(self.n_agents * self.agent_act_dim)
+        super()._setup_model()
+        self.critic_lr_schedule = (
+            self.lr_schedule if self.critic_learning_rate is None else FloatSchedule(self.critic_learning_rate)
+        )
+        self._create_aliases()
+        update_learning_rate(self.actor.optimizer, self.lr_schedule(1.0))
+        update_learning_rate(self.critic.optimizer, self.critic_lr_schedule(1.0))
+
+    def _create_aliases(self) -> None:
+        self.actor = self.policy.actor
+        self.actor_target = self.policy.actor_target
+        self.critic = self.policy.critic
+        self.critic_target = self.policy.critic_target
+        # parameter lists walked once, not at every update
+        self._actor_params = list(self.actor.parameters())
+        self._online_params = [*self.critic.parameters(), *self.actor.parameters()]
+        self._target_params = [*self.critic_target.parameters(), *self.actor_target.parameters()]
+
+    def _param_dtype(self) -> th.dtype:
+        return self._actor_params[0].dtype
+
+    def _update_targets(self) -> None:
+        """Soft update of all target networks, ``target <- (1 - tau) * target + tau * online`` (SB3's
+        ``polyak_update``, as two fused multi-tensor ops)."""
+        with th.no_grad():
+            th._foreach_mul_(self._target_params, 1.0 - self.tau)
+            th._foreach_add_(self._target_params, self._online_params, alpha=self.tau)
+
+    def set_env(self, env: GymEnv, force_reset: bool = True) -> None:
+        """
+        Set the environment (same spaces and number of envs as the model's); refuses a reward-normalising
+        ``VecNormalize``.
+
+        :param env: The environment for learning a policy
+        :param force_reset: Force call to ``reset()`` before training
+            to avoid unexpected behavior.
+        """
+        if isinstance(env, VecEnv):
+            self._check_vec_normalize(unwrap_vec_normalize(env))
+        super().set_env(env, force_reset=force_reset)
+
+    def _update_learning_rates(self) -> None:
+        progress = self._current_progress_remaining
+        actor_lr = self.lr_schedule(progress)
+        critic_lr = self.critic_lr_schedule(progress)
+        self.logger.record("train/learning_rate", actor_lr)
+        self.logger.record("train/critic_learning_rate", critic_lr)
+        update_learning_rate(self.actor.optimizer, actor_lr)
+        update_learning_rate(self.critic.optimizer, critic_lr)
+
+    def critic_loss(self, replay_data: ReplayBufferSamples) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor]:
+        """The critics' loss on a batch (equations (4)-(5)), summed over agents and critic copies.
+
+        Target ``y_i = r_i + gamma * (1 - done) * min_c Q'_{i,c}(x', mu'_1(o'_1), ..., mu'_N(o'_N))``, with
+        clipped Gaussian noise on the target actions when ``target_policy_noise > 0`` (MATD3); ``done`` excludes
+        timeouts, so a truncated episode bootstraps.
+
+        :param replay_data: a batch from the ``MultiAgentReplayBuffer``.
+        :return: the total loss (scalar, differentiable), the per-agent losses ``[N]`` and the per-agent mean
+            Q-value of the first critic copy ``[N]`` (both detached), and the critics' action-layer base
+            (``MultiAgentCritic.action_layer_base``) that the ``"with_critic"`` actor update reuses.
+        """
+        dtype = self._param_dtype()
+        obs = replay_data.observations.to(dtype)
+        next_obs = replay_data.next_observations.to(dtype)
+        with th.no_grad():
+            next_actions = self.actor_target(next_obs)
+            if self.target_policy_noise > 0:
+                noise = th.randn_like(next_actions).mul_(self.target_policy_noise)
+                noise = noise.clamp_(-self.target_noise_clip, self.target_noise_clip)
+                next_actions = (next_actions + noise).clamp_(-1.0, 1.0)
+            next_q = self.critic_target(next_obs, next_actions)
+            next_q = next_q.min(dim=0).values if next_q.shape[0] > 1 else next_q[0]
+            not_done = 1.0 - replay_data.dones.to(dtype).reshape(1, -1)
+            target_q = replay_data.rewards.to(dtype).T + not_done * self.gamma * next_q
+        base = self.critic.action_layer_base(obs)
+        current_q = self.critic.forward_from_base(base, replay_data.actions.to(dtype))
+        per_agent = (current_q - target_q).square().mean(dim=2).sum(dim=0)
+        return per_agent.sum(), per_agent.detach(), current_q[0].detach().mean(dim=1), base
+
+    def joint_actions_for_actor_update(self, buffer_actions: th.Tensor, policy_actions: th.Tensor) -> th.Tensor:
+        """Joint action each agent's critic evaluates in the actor update (equation (6)).
+
+        Row ``i`` holds the replay buffer's actions for every agent except ``i``, whose action is
+        ``mu_i(o_i)``.
+
+        :param buffer_actions: ``[B, N * act_dim]``.
+        :param policy_actions: ``[B, N * act_dim]`` (differentiable).
+        :return: ``[N, B, N * act_dim]``.
+        """
+        n, ad = self.n_agents, self.agent_act_dim
+        batch = buffer_actions.shape[0]
+        own = th.eye(n, dtype=th.bool, device=buffer_actions.device).reshape(n, 1, n, 1)
+        joint = th.where(own, policy_actions.reshape(1, batch, n, ad), buffer_actions.reshape(1, batch, n, ad))
+        return joint.reshape(n, batch, n * ad)
+
+    def actor_loss(
+        self, replay_data: ReplayBufferSamples, critic_base: th.Tensor | None = None
+    ) -> tuple[th.Tensor, th.Tensor]:
+        """The actors' loss on a batch: ``-mean Q_{i,1}(x, a_1, .., mu_i(o_i), .., a_N)`` summed over agents.
+
+        Each actor only appears in its own agent's critic input, so one backward pass gives every actor the
+        gradient of its own objective (equation (6)).
+
+        :param replay_data: a batch from the ``MultiAgentReplayBuffer``.
+        :param critic_base: the critics' action-layer base from :meth:`critic_loss` on the same batch and
+            the same critic parameters, to skip recomputing it; the critics' parameters are then used
+            detached, so the loss sends gradients to the actors only.
+        :return: the total loss (scalar, differentiable) and the per-agent losses ``[N]`` (detached).
+        """
+        dtype = self._param_dtype()
+        obs = replay_data.observations.to(dtype)
+        joint = self.joint_actions_for_actor_update(replay_data.actions.to(dtype), self.actor(obs))
+        if critic_base is None:
+            q = self.critic(obs, joint, n_copies=1)[0]
+        else:
+            base = critic_base[: self.critic.n_groups].detach()
+            q = self.critic.forward_from_base(base, joint, n_copies=1, detach=True)[0]
+        per_agent = -q.mean(dim=1)
+        return per_agent.sum(), per_agent.detach()
+
+    def train(self, gradient_steps: int, batch_size: int = 256) -> None:
+        # Switch to train mode (this affects batch norm / dropout)
+        self.policy.set_training_mode(True)
+        self._update_learning_rates()
+        assert self.replay_buffer is not None
+        actor_params = self._actor_params
+        critic_losses, actor_losses, q_means = [], [], []
+        for _ in range(gradient_steps):
+            self._n_updates += 1
+            replay_data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+            update_actor = self._n_updates % self.policy_delay == 0
+
+            critic_loss, per_agent_critic, q_mean, critic_base = self.critic_loss(replay_data)
+            critic_losses.append(per_agent_critic)
+            q_means.append(q_mean)
+            if update_actor and self.actor_update == "with_critic":
+                actor_loss, per_agent_actor = self.actor_loss(replay_data, critic_base)
+                actor_losses.append(per_agent_actor)
+                self.critic.optimizer.zero_grad(set_to_none=True)
+                self.actor.optimizer.zero_grad(set_to_none=True)
+                # the actor term uses detached critic parameters: each optimizer gets its own gradient
+                (critic_loss + actor_loss).backward()
+                self.critic.optimizer.step()
+                self.actor.optimizer.step()
+            else:
+                self.critic.optimizer.zero_grad(set_to_none=True)
+                critic_loss.backward()
+                self.critic.optimizer.step()
+                if update_actor:
+                    actor_loss, per_agent_actor = self.actor_loss(replay_data)
+                    actor_losses.append(per_agent_actor)
+                    self.actor.optimizer.zero_grad(set_to_none=True)
+                    # gradients for the actors only: the critics' weight gradients are not computed
+                    actor_loss.backward(inputs=actor_params)
+                    self.actor.optimizer.step()
+
+            if self._n_updates % self.target_update_interval == 0:
+                self._update_targets()
+
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        critic_mean = th.stack(critic_losses).mean(dim=0).tolist()
+        q_mean_values = th.stack(q_means).mean(dim=0).tolist()
+        self.logger.record("train/critic_loss", float(np.mean(critic_mean)))
+        for i in range(self.n_agents):
+            self.logger.record(f"train/critic_loss_{i}", critic_mean[i])
+            self.logger.record(f"train/q_mean_{i}", q_mean_values[i])
+        if actor_losses:
+            actor_mean = th.stack(actor_losses).mean(dim=0).tolist()
+            self.logger.record("train/actor_loss", float(np.mean(actor_mean)))
+            for i in range(self.n_agents):
+                self.logger.record(f"train/actor_loss_{i}", actor_mean[i])
+
+    def _setup_learn(
+        self,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        reset_num_timesteps: bool = True,
+        tb_log_name: str = "run",
+        progress_bar: bool = False,
+    ) -> tuple[int, BaseCallback]:
+        self._check_vec_normalize()
+        if self._capture_length_buffer is None or reset_num_timesteps:
+            self._capture_length_buffer = deque(maxlen=self._stats_window_size)
+        return super()._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
+
+    def _update_info_buffer(self, infos: list[dict[str, Any]], dones: np.ndarray | None = None) -> None:
+        super()._update_info_buffer(infos, dones)
+        if dones is None:
+            return
+        if self._capture_length_buffer is None:
+            self._capture_length_buffer = deque(maxlen=self._stats_window_size)
+        for idx, info in enumerate(infos):
+            episode = info.get("episode")
+            if dones[idx] and info.get("is_success") and episode is not None:
+                self._capture_length_buffer.append(episode["l"])
+
+    def dump_logs(self) -> None:
+        """
+        Write log data: SB3's, plus ``rollout/capture_rate`` (fraction of the last ``stats_window_size``
+        episodes that ended with ``info["is_success"]``) and ``rollout/time_to_capture`` (their mean length in
+        env steps, over the successful ones).
+        """
+        if self.ep_success_buffer:
+            self.logger.record("rollout/capture_rate", safe_mean(self.ep_success_buffer))
+        if self._capture_length_buffer:
+            self.logger.record("rollout/time_to_capture", safe_mean(self._capture_length_buffer))
+        super().dump_logs()
+
+    def learn(
+        self: SelfMADDPG,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 4,
+        tb_log_name: str = "MADDPG",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfMADDPG:
+        return super().learn(
+            total_timesteps=total_timesteps,
+            callback=callback,
+            log_interval=log_interval,
+            tb_log_name=tb_log_name,
+            reset_num_timesteps=reset_num_timesteps,
+            progress_bar=progress_bar,
+        )
+
+    def _excluded_save_params(self) -> list[str]:
+        return [
+            *super()._excluded_save_params(),
+            "actor",
+            "critic",
+            "actor_target",
+            "critic_target",
+            "_actor_params",
+            "_online_params",
+            "_target_params",
+        ]
+
+    def _get_torch_save_params(self) -> tuple[list[str], list[str]]:
+        state_dicts = ["policy", "actor.optimizer", "critic.optimizer"]
+        return state_dicts, []

@@ -1,0 +1,112 @@
+"""``python -m sb3_maddpg.zoo train|enjoy [rl-zoo arguments]``: rl-baselines3-zoo with ``maddpg`` added.
+
+The zoo fixes its ``--algo`` choices before ``--gym-packages`` are imported, so a plugin algorithm needs a wrapper
+script (the zoo's documented way): this module adds ``MADDPG`` to ``rl_zoo3.ALGOS`` (and to the copies the zoo's
+modules hold), registers the scenario env ids (:mod:`sb3_maddpg.common.env_ids`) and hands over to the zoo's own
+``train()`` / ``enjoy()`` with the remaining arguments. Conveniences: ``--algo maddpg`` is the default, and for
+``train`` the repository's ``zoo_configs/maddpg.yml`` is the default ``-conf``; a config entry is validated
+before the zoo starts (a bad key fails with the accepted values). Needs the ``[zoo]`` extra (``rl_zoo3``).
+
+Example::
+
+    python -m sb3_maddpg.zoo train --env PursuitEvasion-Encircle-C1-v0 -conf zoo_configs/maddpg.yml -n 20000
+    python -m sb3_maddpg.zoo enjoy --env PursuitEvasion-Encircle-C1-v0 -f logs --no-render -n 2500
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+__all__ = ["COMMANDS", "DEFAULT_CONFIG", "main", "register_maddpg", "validate_zoo_arguments"]
+
+COMMANDS: tuple[str, ...] = ("train", "enjoy")
+#: The repository's zoo config (present in a source checkout / editable install).
+DEFAULT_CONFIG = Path(__file__).resolve().parents[1] / "zoo_configs" / "maddpg.yml"
+USAGE = "usage: python -m sb3_maddpg.zoo {train,enjoy} [rl-zoo arguments, see --help of each]"
+
+
+def register_maddpg() -> None:
+    """Add ``maddpg`` to ``rl_zoo3.ALGOS`` and to the module-level copies in the zoo's train/enjoy/experiment
+    modules; register the scenario env ids."""
+    import rl_zoo3
+    import rl_zoo3.enjoy
+    import rl_zoo3.exp_manager
+    import rl_zoo3.train
+    import rl_zoo3.utils
+
+    import sb3_maddpg.common.env_ids  # noqa: F401  (registers PursuitEvasion-{Encircle,Standard}-C{1,2,3}-v0)
+    from sb3_maddpg import MADDPG
+
+    rl_zoo3.ALGOS["maddpg"] = MADDPG
+    for module in (rl_zoo3.utils, rl_zoo3.train, rl_zoo3.enjoy, rl_zoo3.exp_manager):
+        module.ALGOS = rl_zoo3.ALGOS
+
+
+def _with_defaults(command: str, args: list[str]) -> list[str]:
+    args = list(args)
+    if "--help" in args or "-h" in args:
+        return args
+    if "--algo" not in args:
+        args += ["--algo", "maddpg"]
+    if command == "train" and not {"-conf", "--conf-file"} & set(args) and DEFAULT_CONFIG.is_file():
+        args += ["-conf", str(DEFAULT_CONFIG)]
+    return args
+
+
+def validate_zoo_arguments(args: Sequence[str]) -> None:
+    """For ``train --algo maddpg -conf FILE --env ID``: validate that entry as the zoo will read it (zoo wrapper
+    keys allowed); raises :class:`~sb3_maddpg.common.run_config.ConfigError`."""
+    from sb3_maddpg.common.run_config import load_yaml, select_entry, validate_entry
+
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("--algo", default="ppo")
+    parser.add_argument("--env", default="CartPole-v1")
+    parser.add_argument("-conf", "--conf-file", default=None)
+    known, _ = parser.parse_known_args(list(args))
+    if known.algo != "maddpg" or known.conf_file is None or not known.conf_file.endswith((".yml", ".yaml")):
+        return
+    data = load_yaml(known.conf_file)
+    env_id, entry = select_entry(data, known.env, known.conf_file)
+    validate_entry(env_id, entry, for_zoo=True, source=known.conf_file)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``train`` or ``enjoy`` of rl_zoo3 with MADDPG registered; returns the exit status."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] not in COMMANDS:
+        print(USAGE, file=sys.stderr)
+        return 2
+    command, args = argv[0], _with_defaults(argv[0], argv[1:])
+    try:
+        import rl_zoo3  # noqa: F401
+    except ImportError:
+        print("sb3_maddpg.zoo needs rl_zoo3: pip install 'sb3-maddpg[zoo]'", file=sys.stderr)
+        return 2
+    from sb3_maddpg.common.run_config import ConfigError
+
+    register_maddpg()
+    if command == "train":
+        try:
+            validate_zoo_arguments(args)
+        except ConfigError as exc:
+            print(f"sb3_maddpg.zoo train: error: {exc}", file=sys.stderr)
+            return 2
+    import rl_zoo3.enjoy
+    import rl_zoo3.train
+
+    saved_argv = sys.argv
+    sys.argv = [f"python -m sb3_maddpg.zoo {command}", *args]
+    try:
+        (rl_zoo3.train.train if command == "train" else rl_zoo3.enjoy.enjoy)()
+    except SystemExit as exc:  # argparse errors and --help
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    finally:
+        sys.argv = saved_argv
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

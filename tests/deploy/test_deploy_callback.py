@@ -1,0 +1,103 @@
+"""DeployCallback inside a real (short) MADDPG learn, on the simulated fleet."""
+
+from __future__ import annotations
+
+import csv
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.callbacks import EvalCallback
+from stable_baselines3.common.logger import configure
+from stable_baselines3.common.monitor import Monitor
+
+import pursuit_evasion  # noqa: F401 (registers PursuitEvasion-v0)
+from sb3_maddpg import MADDPG
+from sb3_maddpg.deploy.callback import DeployCallback
+from sb3_maddpg.deploy.fleet_config import default_fleet_config
+from sb3_maddpg.deploy.runner import EpisodeResult
+
+SMALL = dict(net_arch=dict(pi=[16, 16], qf=[16, 16]))
+
+
+def small_model(tmp_path=None, **env_kwargs) -> MADDPG:
+    env = gym.make("PursuitEvasion-v0", max_steps=50, **env_kwargs)
+    model = MADDPG("MlpPolicy", env, buffer_size=1000, learning_starts=40, batch_size=16, seed=0, policy_kwargs=SMALL)
+    if tmp_path is not None:
+        model.set_logger(configure(str(tmp_path), ["csv"]))
+    return model
+
+
+def test_logs_deploy_figures_every_eval_freq(tmp_path):
+    model = small_model(tmp_path)
+    callback = DeployCallback(eval_freq=60, max_steps=30, seed=5)
+    model.learn(130, callback=callback)
+    assert [steps for steps, _ in callback.history] == [60, 120]
+    results = callback.history[0][1]
+    assert len(results) == 1 and isinstance(results[0], EpisodeResult)
+    assert results[0].status in ("captured", "timeout") and results[0].steps > 0
+    with open(tmp_path / "progress.csv") as f:
+        rows = list(csv.DictReader(f))
+    deploy_rows = [r for r in rows if r.get("deploy/capture") not in (None, "")]
+    assert len(deploy_rows) == 2
+    assert {float(r["deploy/capture"]) for r in deploy_rows} <= {0.0, 1.0}
+    assert all(float(r["deploy/safety_stops"]) == 0 for r in deploy_rows)
+    # the observation was inferred from the model and the episode runs the model's current actors
+    log = callback.run_deploy()[0].log
+    assert str(log["deploy_observation_kind"]) == "encircle"
+    obs = log["deploy_observations"][0]
+    expected = [model.policy.agent_action(i, obs[i])[0] for i in range(3)]
+    np.testing.assert_allclose(log["deploy_actions"][0], expected, rtol=1e-6)
+
+
+def test_runs_on_every_new_best_of_eval_callback():
+    model = small_model()
+    deploy = DeployCallback(max_steps=20, n_episodes=2, eval_freq=10_000)
+    eval_env = Monitor(gym.make("PursuitEvasion-v0", max_steps=20))
+    evaluation = EvalCallback(eval_env, callback_on_new_best=deploy, eval_freq=50, n_eval_episodes=1, verbose=0)
+    model.learn(100, callback=evaluation)
+    assert deploy.parent is evaluation
+    assert 1 <= len(deploy.history) <= 2  # the first evaluation is always a new best
+    assert all(len(results) == 2 for _, results in deploy.history)
+
+
+def test_time_to_capture_is_recorded_over_captured_episodes(tmp_path):
+    model = small_model(tmp_path)
+    callback = DeployCallback()
+    callback.init_callback(model)
+
+    def result(status, t):
+        sim = None if t is None else t / 2
+        return EpisodeResult(status, 10, t, sim, saturation_events=2)
+
+    callback._record([result("captured", 30.0), result("timeout", None), result("captured", 50.0)])
+    values = dict(model.logger.name_to_value) or {}
+    model.logger.dump(0)
+    with open(tmp_path / "progress.csv") as f:
+        row = next(csv.DictReader(f))
+    assert float(row["deploy/capture"]) == pytest.approx(2 / 3)
+    assert float(row["deploy/time_to_capture"]) == pytest.approx(40.0)
+    assert float(row["deploy/time_to_capture_sim"]) == pytest.approx(20.0)
+    assert float(row["deploy/saturation_rate"]) == pytest.approx(6 / (30 * 4))
+    assert values == {}  # _record dumps its own figures
+
+
+def test_fleet_must_match_the_model_and_arguments_are_checked(tmp_path):
+    model = small_model(tmp_path)
+    callback = DeployCallback(fleet=default_fleet_config(n_pursuers=4), max_steps=5)
+    callback.init_callback(model)
+    with pytest.raises(ValueError, match="4 pursuers but the model has 3 agents"):
+        callback.run_deploy()
+    with pytest.raises(ValueError, match="eval_freq"):
+        DeployCallback(eval_freq=0)
+    with pytest.raises(ValueError, match="n_episodes"):
+        DeployCallback(n_episodes=0)
+
+
+def test_standard_observation_models_are_detected(tmp_path):
+    model = small_model(tmp_path, reward="standard")
+    callback = DeployCallback(max_steps=5)
+    callback.init_callback(model)
+    results = callback.run_deploy()
+    assert str(results[0].log["deploy_observation_kind"]) == "standard"
+    assert results[0].log["deploy_observations"].shape[-1] == 12

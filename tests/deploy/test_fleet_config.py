@@ -1,0 +1,184 @@
+"""Fleet YAML: the example file, validation messages, derived values, and the backend builders."""
+
+from __future__ import annotations
+
+import copy
+import importlib.util
+import re
+from pathlib import Path
+
+import pytest
+import yaml
+
+from sb3_maddpg.deploy.fleet_config import (
+    FleetConfigError,
+    build_backend,
+    build_pose_source,
+    build_simulated_fleet,
+    fleet_config_from_dict,
+    load_fleet_config,
+)
+from sb3_maddpg.deploy.simulated import SimulatedFleet, SimulationParams
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "deploy" / "fleet.example.yaml"
+
+
+def minimal() -> dict:
+    robots = [{"name": f"p{i}", "tag_id": i + 1, "role": "pursuer"} for i in range(3)]
+    return {"robots": [*robots, {"name": "e", "tag_id": 0, "role": "evader"}]}
+
+
+def test_example_file_loads_with_documented_values():
+    config = load_fleet_config(EXAMPLE)
+    assert [r.name for r in config.pursuers] == ["pursuer0", "pursuer1", "pursuer2"]
+    assert config.evader.name == "evader" and config.evader.driven
+    assert config.pursuers[0].serial == "00a10001" and config.pursuers[0].ip == "192.168.1.41"
+    assert config.arena_radius == 2.0 and config.condition == 1
+    assert config.camera.calibration == EXAMPLE.parent / "calibration.json"  # relative to the YAML
+    assert config.safety.stale_frames == 3
+    assert config.simulation == SimulationParams.realistic(yaw_noise=0.01745)
+    assert config.control_period == pytest.approx(0.1808, abs=5e-4)
+    assert config.arena_config().n_pursuers == 3
+
+
+def test_defaults_from_a_minimal_file():
+    config = fleet_config_from_dict(minimal())
+    assert config.observation == "encircle" and config.pursuer_speed is None
+    assert config.simulation == SimulationParams.realistic()
+    assert config.safety.geofence_mode == "pivot"
+
+
+def test_explicit_speed_and_rate():
+    data = minimal() | {"speeds": {"pursuer": 0.1}, "control": {"rate": 10}}
+    config = fleet_config_from_dict(data)
+    assert config.scale_map().pursuer_speed == 0.1
+    assert config.control_period == pytest.approx(0.1)
+    auto = fleet_config_from_dict(minimal() | {"speeds": {"pursuer": "auto"}})
+    assert auto.scale_map().pursuer_speed == pytest.approx(0.158, abs=5e-4)
+
+
+def test_tracked_evader_is_not_driven():
+    data = minimal()
+    data["robots"][3]["evader_mode"] = "tracked"
+    config = fleet_config_from_dict(data)
+    assert not config.evader.driven
+    assert [r.name for r in config.driven_robots] == ["p0", "p1", "p2"]
+    # an undriven evader does not bind the fitted speed
+    assert (
+        config.with_changes(condition=3).scale_map().pursuer_speed
+        > fleet_config_from_dict(minimal() | {"scenario": {"condition": 3}}).scale_map().pursuer_speed
+    )
+
+
+def _with(path: list, value) -> dict:
+    data = copy.deepcopy(minimal())
+    node = data
+    for key in path[:-1]:
+        node = node.setdefault(key, {}) if isinstance(key, str) else node[key]
+    node[path[-1]] = value
+    return data
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "patterns"),
+    [
+        (["camrea"], {}, ["unknown key 'camrea'", "'camera'"]),
+        (["safety", "stale_frame"], 3, ["safety", "unknown key 'stale_frame'", "'stale_frames'"]),
+        (["robots", 1, "tagid"], 3, [r"robots\[1\]", "unknown key 'tagid'", "'tag_id'"]),
+        (["robots", 0, "role"], "hunter", [r"robots\[0\].role", "'hunter'", r"\['pursuer', 'evader'\]"]),
+        (["robots", 0, "serial"], 301234, [r"robots\[0\].serial", "quote it"]),
+        (["robots", 0, "evader_mode"], "tracked", ["evader_mode", "only valid for role 'evader'"]),
+        (["robots", 3, "evader_mode"], "remote", ["evader_mode", r"\['scripted', 'tracked'\]"]),
+        (["robots", 0, "tag_id"], -1, ["tag_id", ">= 0"]),
+        (["scenario", "condition"], 4, ["scenario.condition", r"\[1, 2, 3\]"]),
+        (["scenario", "observation"], "full", ["scenario.observation", r"\['encircle', 'standard'\]"]),
+        (["speeds", "pursuer"], "fast", ["speeds.pursuer", "'auto' or a number"]),
+        (["speeds", "margin"], 1.5, ["speeds.margin", r"\(0, 1\]"]),
+        (["control", "rate"], -5, ["control.rate", "> 0"]),
+        (["safety", "geofence_mode"], "bounce", ["geofence_mode", r"\['pivot', 'stop'\]"]),
+        (["safety", "stale_frames"], 0, ["stale_frames", ">= 1"]),
+        (["safety", "geofence_margin"], 5.0, ["geofence_margin", "arena.radius"]),
+        (["arena", "radius"], "big", ["arena.radius", "finite number"]),
+        (["arena", "centre"], [1.0], ["arena.centre", r"\[x, y\]"]),
+        (["camera", "source"], 1.5, ["camera.source", "index"]),
+        (["camera", "fps"], 0, ["camera.fps", "> 0"]),
+        (["drive", "track_width"], -46, ["drive.track_width", "> 0"]),
+        (["vector", "control_level"], "max", ["vector.control_level", r"\['default', 'override'\]"]),
+        (["simulation", "wheel_slip"], 1.5, ["simulation", "wheel_slip"]),
+        (["simulation", "preset"], "harsh", ["simulation.preset", r"\['realistic', 'ideal'\]"]),
+        (["simulation", "drop_rate"], "x", ["simulation.drop_rate", "finite number"]),
+    ],
+)
+def test_bad_values_name_the_key_and_the_accepted_values(path, value, patterns):
+    with pytest.raises(FleetConfigError) as info:
+        fleet_config_from_dict(_with(path, value), source="fleet.yaml")
+    message = str(info.value)
+    assert message.startswith("fleet.yaml")
+    for pattern in patterns:
+        assert re.search(pattern, message), (pattern, message)
+
+
+@pytest.mark.parametrize(
+    ("robots", "pattern"),
+    [
+        (lambda r: r[:2] + r[3:], "at least 3 robots with role 'pursuer'"),
+        (lambda r: r[:3], "exactly one robot with role 'evader'"),
+        (lambda r: [*r, {"name": "x", "tag_id": 1, "role": "pursuer"}], "duplicate tag_id '1'"),
+        (lambda r: [*r, {"name": "p0", "tag_id": 9, "role": "pursuer"}], "duplicate name 'p0'"),
+        (lambda r: [{"name": "p9", "role": "pursuer"}, *r], "missing required key 'tag_id'"),
+        (lambda r: [], "non-empty list"),
+    ],
+)
+def test_robot_list_rules(robots, pattern):
+    data = minimal()
+    data["robots"] = robots(data["robots"])
+    with pytest.raises(FleetConfigError, match=pattern):
+        fleet_config_from_dict(data)
+
+
+def test_file_errors(tmp_path):
+    with pytest.raises(FleetConfigError, match="does not exist"):
+        load_fleet_config(tmp_path / "nope.yaml")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("robots: [unclosed\n")
+    with pytest.raises(FleetConfigError, match="not valid YAML"):
+        load_fleet_config(bad)
+    good = tmp_path / "fleet.yaml"
+    good.write_text(yaml.safe_dump(minimal() | {"camera": {"calibration": "cal/c.json"}}))
+    assert load_fleet_config(good).camera.calibration == tmp_path / "cal" / "c.json"
+    with pytest.raises(FleetConfigError, match="missing required key 'robots'"):
+        fleet_config_from_dict({})
+
+
+def test_build_simulated_fleet():
+    config = fleet_config_from_dict(minimal() | {"simulation": {"preset": "ideal", "camera_fps": 20, "seed": 4}})
+    fleet = build_simulated_fleet(config)
+    assert isinstance(fleet, SimulatedFleet)
+    assert fleet.robot_names == ("p0", "p1", "p2", "e")
+    assert fleet.tag_ids == {"p0": 1, "p1": 2, "p2": 3, "e": 0}
+    assert fleet.params == SimulationParams(camera_fps=20.0)
+    assert fleet.limits == config.drive and config.seed == 4
+    assert build_simulated_fleet(config, tracking_latency=0.2).params.tracking_latency == 0.2
+
+
+def test_build_backend_needs_serials():
+    with pytest.raises(FleetConfigError, match=r"\['p0', 'p1', 'p2', 'e'\] are driven and need a 'serial'"):
+        build_backend(fleet_config_from_dict(minimal()))
+
+
+def test_build_pose_source_needs_a_calibration():
+    with pytest.raises((FleetConfigError, RuntimeError), match="calibration|camera"):
+        build_pose_source(fleet_config_from_dict(minimal()))
+
+
+@pytest.mark.skipif(importlib.util.find_spec("anki_vector") is None, reason="needs the [vector] extra")
+def test_build_backend_makes_a_vector_fleet_of_the_driven_robots():
+    data = _with(["robots", 3, "evader_mode"], "tracked")
+    for i, robot in enumerate(data["robots"][:3]):
+        robot.update(serial=f"00a1000{i}", ip=f"10.0.0.{i + 1}")
+    data["vector"] = {"control_level": "override", "stop_timeout": 0.2}
+    fleet = build_backend(fleet_config_from_dict(data))
+    assert fleet.robot_names == ("p0", "p1", "p2")
+    assert [c.serial for c in fleet.configs] == ["00a10000", "00a10001", "00a10002"]
+    assert fleet.configs[1].ip == "10.0.0.2" and fleet.stop_timeout == 0.2
+    assert fleet.max_tread_speed == 220.0

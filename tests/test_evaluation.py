@@ -1,0 +1,215 @@
+"""The paper's evaluation protocol: statistics, batching, policies (scripted and learned) and the table."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from pursuit_evasion import PursuitEvasionEnv, PursuitEvasionVecEnv, make_config
+from pursuit_evasion.core import sample_start
+from pursuit_evasion.observations import observe
+from sb3_maddpg.common.evaluation import (
+    EpisodeOutcomes,
+    episode_rng,
+    evaluate_conditions,
+    evaluate_policy_on_condition,
+    format_turn_rate,
+    results_json,
+    results_markdown,
+    run_episodes,
+    summarize,
+    wilson_interval,
+)
+from sb3_maddpg.common.policies import (
+    ModelPursuerPolicy,
+    ScriptedPursuerPolicy,
+    decode_poses,
+    infer_observation_kind,
+    load_pursuer_policy,
+)
+
+
+class CirclingPolicy:
+    """Every pursuer turns left at full rate forever (never captures a distant evader)."""
+
+    name = "circling"
+    observation = None
+
+    def act(self, observations, pursuer_poses, evader_pose, config):
+        return np.ones(pursuer_poses.shape[:2])
+
+
+def test_wilson_interval_matches_published_values():
+    assert wilson_interval(5, 10) == pytest.approx((0.2366, 0.7634), abs=1e-4)
+    assert wilson_interval(0, 10) == pytest.approx((0.0, 0.2775), abs=1e-4)
+    assert wilson_interval(10, 10) == pytest.approx((0.7225, 1.0), abs=1e-4)
+    assert wilson_interval(0, 10)[0] == 0.0 and wilson_interval(10, 10)[1] == 1.0
+    low, high = wilson_interval(466, 500)  # the paper's 93.2% in condition 3
+    assert low < 0.932 < high and high - low < 0.05
+    with pytest.raises(ValueError, match="trials must be > 0"):
+        wilson_interval(0, 0)
+    with pytest.raises(ValueError, match=r"successes must be in \[0, trials=3\]"):
+        wilson_interval(4, 3)
+
+
+def test_timeouts_are_failures_and_left_out_of_the_times():
+    config = make_config(1)
+    outcomes = EpisodeOutcomes(
+        captured=np.array([True, False, True, False]),
+        steps=np.array([10, 2500, 50, 2500]),
+        returns=np.array([1.0, -2.0, 3.0, -4.0]),
+        dt=0.1,
+    )
+    row = summarize(outcomes, config, "p", 1, "encircle", "voronoi", 0)
+    assert (row.n_episodes, row.n_captured, row.n_timeouts) == (4, 2, 2)
+    assert row.capture_rate == 0.5
+    assert row.mean_time_to_capture_s == pytest.approx(3.0)
+    assert row.median_time_to_capture_s == pytest.approx(3.0)
+    assert row.mean_return == pytest.approx(-0.5)
+    assert row.capture_rate_ci95 == pytest.approx(list(wilson_interval(2, 4)))
+    never = summarize(
+        EpisodeOutcomes(np.zeros(3, bool), np.full(3, 2500), np.zeros(3), 0.1), config, "p", 1, "encircle", "x", 0
+    )
+    assert never.mean_time_to_capture_s is None and never.median_time_to_capture_s is None
+
+
+def test_batched_episodes_match_single_env_episodes():
+    """The batched runner (with finished arenas dropped) gives exactly the episodes of the Gymnasium env."""
+    config = make_config(2, max_steps=150)
+    policy = ScriptedPursuerPolicy("pure_pursuit")
+    batched = run_episodes(policy, config, "encircle", "voronoi", n_episodes=5, seed=4, max_batch=3)
+    assert 0 < np.count_nonzero(batched.captured) < 5  # both endings occur
+    for k in range(5):
+        pursuers, evader = sample_start(episode_rng(4, k), config)
+        env = PursuitEvasionEnv(condition=2, max_steps=150)
+        env.reset(seed=0, options={"pursuers": pursuers, "evader": evader})
+        steps, ret, done = 0, 0.0, False
+        while not done:
+            sim = env.unwrapped.simulator
+            action = policy.act(None, sim.pursuers, sim.evader, config)[0]
+            _, reward, terminated, truncated, _ = env.step(action)
+            steps, ret, done = steps + 1, ret + reward, terminated or truncated
+        assert (bool(terminated), steps) == (bool(batched.captured[k]), int(batched.steps[k]))
+        assert ret == pytest.approx(batched.returns[k], rel=1e-5)
+
+
+def test_runs_are_deterministic_and_paired_across_policies():
+    config = make_config(1, max_steps=60)
+    a = run_episodes(ScriptedPursuerPolicy("encircle"), config, n_episodes=5, seed=7, record=True)
+    b = run_episodes(ScriptedPursuerPolicy("encircle"), config, n_episodes=5, seed=7, max_batch=2)
+    c = run_episodes(CirclingPolicy(), config, n_episodes=5, seed=7, record=True)
+    assert np.array_equal(a.steps, b.steps) and np.array_equal(a.captured, b.captured)
+    for log_a, log_c in zip(a.logs, c.logs, strict=True):  # same starts for both policies
+        assert np.array_equal(log_a["pursuer_poses"][0], log_c["pursuer_poses"][0])
+        assert log_a["pursuer_poses"].shape[0] == len(log_a["evader_pose"]) == len(log_a["control_circle"])
+    assert not np.any(c.captured) and np.all(c.steps == 60)
+    assert [len(log["pursuer_poses"]) for log in a.logs] == (a.steps + 1).tolist()
+    with pytest.raises(ValueError, match="n_episodes must be an int >= 1"):
+        run_episodes(CirclingPolicy(), config, n_episodes=0)
+    with pytest.raises(ValueError, match="seed must be an int >= 0"):
+        run_episodes(CirclingPolicy(), config, seed=-1)
+
+
+def test_stationary_target_is_always_caught():
+    row = evaluate_policy_on_condition(
+        ScriptedPursuerPolicy("pure_pursuit"), None, n_episodes=40, evader="static", evader_speed=0.0, max_steps=400
+    )
+    assert row.capture_rate == 1.0 and row.n_timeouts == 0
+    assert 0 < row.mean_time_to_capture_s < 40.0
+
+
+def test_protocol_uses_the_full_strength_evader():
+    with pytest.raises(ValueError, match="full-strength evader"):
+        evaluate_policy_on_condition(CirclingPolicy(), 1, n_episodes=1, evader_training_scale=0.5)
+    row = evaluate_policy_on_condition(CirclingPolicy(), 3, n_episodes=2, max_steps=5)
+    assert row.evader_max_turn_rate == pytest.approx(1.25 * math.pi) and row.evader_speed == 12.5
+    with pytest.raises(ValueError, match=r"unknown evader 'fast'; expected one of"):
+        evaluate_policy_on_condition(CirclingPolicy(), 1, evader="fast")
+    with pytest.raises(ValueError, match=r"unknown condition 4; expected one of \[1, 2, 3\]"):
+        evaluate_policy_on_condition(CirclingPolicy(), 4)
+
+
+def test_markdown_table_is_shaped_like_table_3_and_json_round_trips():
+    rows = evaluate_conditions([ScriptedPursuerPolicy("pure_pursuit")], (1, 2, 3), n_episodes=4, max_steps=50)
+    table = results_markdown(rows).splitlines()
+    assert table[0].startswith("| policy | C# | V_p (m/s) | ω_p (rad/s) | V_e (m/s) | ω_e (rad/s) | C_r (%) |")
+    assert len(table) == 2 + 3
+    assert "| 3 | 10.0 | 1.0π | 12.5 | 1.25π |" in table[4]
+    assert [format_turn_rate(x * math.pi) for x in (1.0, 1.1, 1.25)] == ["1.0π", "1.1π", "1.25π"]
+    data = json.loads(results_json(rows))
+    assert [d["condition"] for d in data] == [1, 2, 3]
+    assert data[0]["n_episodes"] == 4 and len(data[0]["episodes"]["captured"]) == 4
+    assert "episodes" not in json.loads(results_json(rows, per_episode=False))[0]
+
+
+def test_decode_poses_inverts_both_observations():
+    config = make_config(1)
+    rng = np.random.default_rng(0)
+    pursuers = np.stack([sample_start(rng, config)[0] for _ in range(4)])
+    evader = np.stack([sample_start(rng, config)[1] for _ in range(4)])
+    for kind in ("encircle", "standard"):
+        obs = observe(kind, pursuers, evader, config)
+        assert infer_observation_kind(obs.shape[2], 3) == kind
+        p, e = decode_poses(obs, config)
+        assert np.allclose(p, pursuers, atol=1e-4) and np.allclose(e, evader, atol=1e-4)
+    with pytest.raises(ValueError, match="cannot tell the observation kind of size 7"):
+        infer_observation_kind(7, 3)
+
+
+@pytest.mark.filterwarnings("ignore:Evaluation environment is not wrapped with a ``Monitor``")
+def test_scripted_policy_works_where_a_model_does():
+    """SB3's evaluate_policy drives a scripted policy through its predict() on the SB3 VecEnv."""
+    from stable_baselines3.common.evaluation import evaluate_policy
+
+    env = PursuitEvasionVecEnv(n_envs=2, seed=0, condition=1, evader="static", evader_speed=0.0, max_steps=300)
+    policy = ScriptedPursuerPolicy("pure_pursuit", env.config)
+    obs = env.reset()
+    action, _ = policy.predict(obs)
+    assert action.shape == (2, 3)
+    assert np.allclose(action, policy.act(obs, env.simulator.pursuers, env.simulator.evader, env.config), atol=1e-3)
+    rewards, lengths = evaluate_policy(policy, env, n_eval_episodes=4, return_episode_rewards=True)
+    assert len(lengths) == 4 and max(lengths) < 300
+
+
+@pytest.fixture(scope="module")
+def model_zips(tmp_path_factory):
+    """Untrained MADDPG models (tiny networks) on both observations, saved as zips."""
+    from sb3_maddpg import MADDPG
+
+    folder = tmp_path_factory.mktemp("models")
+    paths = {}
+    for kind in ("encircle", "standard"):
+        env = PursuitEvasionVecEnv(n_envs=1, seed=0, reward=kind)
+        model = MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs={"net_arch": [8]}, seed=0)
+        paths[kind] = folder / f"{kind}.zip"
+        model.save(paths[kind])
+    return paths
+
+
+def test_learned_policy_is_evaluated_like_a_scripted_one(model_zips):
+    policy = load_pursuer_policy(str(model_zips["encircle"]))
+    assert isinstance(policy, ModelPursuerPolicy) and policy.observation == "encircle"
+    row = evaluate_policy_on_condition(policy, 1, n_episodes=6, max_steps=30)
+    assert row.policy == "encircle" and row.n_episodes == 6 and row.reward == "encircle"
+    standard = load_pursuer_policy(model_zips["standard"])
+    assert standard.observation == "standard"
+    assert evaluate_policy_on_condition(standard, 2, n_episodes=3, max_steps=10).reward == "standard"
+    with pytest.raises(ValueError, match="reads the 'standard' observation"):
+        run_episodes(standard, make_config(1), reward="encircle", n_episodes=1)
+    # actor i sees only row i: changing another pursuer's row does not change pursuer 0's action
+    obs = observe(
+        "encircle", *(x[None] for x in sample_start(np.random.default_rng(1), make_config(1))), make_config(1)
+    )
+    changed = obs.copy()
+    changed[0, 1] += 0.3
+    assert policy.act(obs, None, None, make_config(1))[0, 0] == policy.act(changed, None, None, make_config(1))[0, 0]
+
+
+def test_missing_model_names_the_accepted_values(tmp_path):
+    with pytest.raises(FileNotFoundError, match=r"does not exist; give a .zip, a run directory, or a scripted policy"):
+        load_pursuer_policy(str(tmp_path / "nope.zip"))
+    with pytest.raises(FileNotFoundError, match=r"neither best_model.zip nor final_model.zip"):
+        load_pursuer_policy(str(tmp_path))

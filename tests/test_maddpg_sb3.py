@@ -1,0 +1,421 @@
+"""MADDPG inside the unchanged SB3 machinery: learn/callbacks/logging, predict, save/load, buffers, VecEnvs."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import zipfile
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from gymnasium import spaces
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
+from stable_baselines3.common.env_checker import check_env
+from stable_baselines3.common.logger import configure
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+from sb3_maddpg import MADDPG, MADDPGPolicy, MultiAgentReplayBuffer, load_policy
+from sb3_maddpg.common.envs import CommitmentGameEnv, MultiAgentNavigationEnv
+
+TINY = {"net_arch": {"pi": [16], "qf": [32, 16]}}
+DATA = Path(__file__).parent / "data"
+
+
+def nav_env(**kwargs) -> MultiAgentNavigationEnv:
+    return MultiAgentNavigationEnv(**kwargs)
+
+
+def tiny_model(env, **kwargs) -> MADDPG:
+    params = {"buffer_size": 5_000, "learning_starts": 50, "batch_size": 32, "seed": 0, "policy_kwargs": TINY}
+    params.update(kwargs)
+    return MADDPG("MlpPolicy", env, **params)
+
+
+def params_equal(a: MADDPG, b: MADDPG) -> bool:
+    sa, sb = a.policy.state_dict(), b.policy.state_dict()
+    return sa.keys() == sb.keys() and all(th.equal(sa[k], sb[k]) for k in sa)
+
+
+@pytest.mark.parametrize("make", [CommitmentGameEnv, nav_env])
+def test_test_envs_pass_the_checkers(make) -> None:
+    check_env(make())
+    gym_check_env(make())
+
+
+def test_algorithm_does_not_import_the_simulator() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, sb3_maddpg, sb3_maddpg.maddpg;"
+        "print('pursuit_evasion' in sys.modules, 'sb3_maddpg.deploy' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["False", "False"]
+
+
+# ---------------------------------------------------------------- bad input -> clear errors
+
+
+class _OneDimEnv(gym.Env):
+    observation_space = spaces.Box(-1, 1, (6,), np.float32)
+    action_space = spaces.Box(-1, 1, (3,), np.float32)
+
+
+class _OddActionsEnv(gym.Env):
+    observation_space = spaces.Box(-1, 1, (3, 4), np.float32)
+    action_space = spaces.Box(-1, 1, (4,), np.float32)
+
+
+class _NoAgentRewardsEnv(MultiAgentNavigationEnv):
+    def step(self, action):
+        obs, reward, terminated, truncated, info = super().step(action)
+        del info["agent_rewards"]
+        return obs, reward, terminated, truncated, info
+
+
+def test_bad_spaces_and_arguments_are_named() -> None:
+    with pytest.raises(ValueError, match=r"2-D observation space .* got shape \(6,\)"):
+        MADDPG("MlpPolicy", _OneDimEnv())
+    with pytest.raises(ValueError, match="action dimension 4 is not a positive multiple of the number of agents 3"):
+        MADDPG("MlpPolicy", _OddActionsEnv())
+    with pytest.raises(ValueError, match="tau must be a number in"):
+        MADDPG("MlpPolicy", nav_env(), tau=1.5)
+    with pytest.raises(ValueError, match="target_update_interval must be an int >= 1, got 0"):
+        MADDPG("MlpPolicy", nav_env(), target_update_interval=0)
+    with pytest.raises(ValueError, match="action_noise must be"):
+        MADDPG("MlpPolicy", nav_env(), action_noise="gaussian")
+    with pytest.raises(ValueError, match="actor_update must be one of"):
+        MADDPG("MlpPolicy", nav_env(), actor_update="before")
+    with pytest.raises(ValueError, match="replay_buffer_class must be MultiAgentReplayBuffer"):
+        from stable_baselines3.common.buffers import ReplayBuffer
+
+        MADDPG("MlpPolicy", nav_env(), replay_buffer_class=ReplayBuffer)
+    with pytest.raises(ValueError, match="critic_input must be one of"):
+        MADDPG("MlpPolicy", nav_env(), policy_kwargs={"critic_input": "central"})
+    with pytest.raises(ValueError, match=r"critic_action_layer must be an int in \[0, 2\]"):
+        MADDPG("MlpPolicy", nav_env(), policy_kwargs={"critic_action_layer": 3})
+    with pytest.raises(ValueError, match="exactly the keys 'pi' and 'qf'"):
+        MADDPG("MlpPolicy", nav_env(), policy_kwargs={"net_arch": {"pi": [8]}})
+
+
+def test_reward_normalising_vecnormalize_is_refused() -> None:
+    venv = VecNormalize(DummyVecEnv([nav_env]), norm_reward=True)
+    with pytest.raises(ValueError, match=r"VecNormalize\(norm_reward=True\) is not supported"):
+        MADDPG("MlpPolicy", venv)
+    model = tiny_model(VecNormalize(DummyVecEnv([nav_env]), norm_reward=False))
+    original = model.env
+    with pytest.raises(ValueError, match=r"VecNormalize\(norm_reward=True\)"):
+        model.set_env(VecNormalize(DummyVecEnv([nav_env]), norm_reward=True))
+    assert model.env is original
+
+
+def test_missing_agent_rewards_is_named() -> None:
+    model = tiny_model(_NoAgentRewardsEnv())
+    with pytest.raises(ValueError, match=r"no 'agent_rewards' entry .* per-agent rewards in info\['agent_rewards'\]"):
+        model.learn(5)
+
+
+# ---------------------------------------------------------------- learn, callbacks, logging
+
+
+class _CountSteps(BaseCallback):
+    def __init__(self) -> None:
+        super().__init__()
+        self.calls = 0
+
+    def _on_step(self) -> bool:
+        self.calls += 1
+        return True
+
+
+def test_learn_with_callbacks_progress_bar_tensorboard_and_capture_logs(tmp_path: Path) -> None:
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    def easy_env() -> Monitor:
+        return Monitor(MultiAgentNavigationEnv(n_agents=2, goal_radius=0.9, max_steps=10))
+
+    model = tiny_model(easy_env(), tensorboard_log=str(tmp_path / "tb"), learning_starts=30)
+    counter = _CountSteps()
+    eval_cb = EvalCallback(
+        Monitor(MultiAgentNavigationEnv(n_agents=2, goal_radius=0.9, max_steps=10)),
+        eval_freq=100,
+        n_eval_episodes=4,
+        log_path=str(tmp_path / "eval"),
+        best_model_save_path=str(tmp_path / "best"),
+    )
+    checkpoints = CheckpointCallback(save_freq=100, save_path=str(tmp_path / "ckpt"), save_replay_buffer=True)
+    model.learn(
+        300, callback=[counter, eval_cb, checkpoints], progress_bar=True, tb_log_name="maddpg_run", log_interval=1
+    )
+
+    assert counter.calls == 300
+    assert (tmp_path / "best" / "best_model.zip").exists()
+    assert sorted(p.name for p in (tmp_path / "ckpt").iterdir())[:2] == [
+        "rl_model_100_steps.zip",
+        "rl_model_200_steps.zip",
+    ]
+    assert (tmp_path / "ckpt" / "rl_model_replay_buffer_300_steps.pkl").exists()
+    evaluations = np.load(tmp_path / "eval" / "evaluations.npz")
+    assert evaluations["successes"].shape == (3, 4)
+
+    run_dirs = list((tmp_path / "tb").iterdir())
+    assert [d.name for d in run_dirs] == ["maddpg_run_1"]
+    events = EventAccumulator(str(run_dirs[0]))
+    events.Reload()
+    tags = set(events.Tags()["scalars"])
+    for i in range(2):
+        assert {f"train/actor_loss_{i}", f"train/critic_loss_{i}", f"train/q_mean_{i}"} <= tags
+    assert {
+        "rollout/capture_rate",
+        "rollout/time_to_capture",
+        "eval/success_rate",
+        "train/critic_learning_rate",
+    } <= tags
+
+    # capture rate = share of successful episodes, time to capture = their mean length (last window)
+    successes = list(model.ep_success_buffer)
+    lengths = [info["l"] for info in model.ep_info_buffer]
+    assert events.Scalars("rollout/capture_rate")[-1].value == pytest.approx(np.mean(successes), abs=1e-6)
+    captured = [length for length, ok in zip(lengths, successes, strict=True) if ok]
+    assert events.Scalars("rollout/time_to_capture")[-1].value == pytest.approx(np.mean(captured), abs=1e-6)
+
+
+def test_predict_is_deterministic_and_vectorised() -> None:
+    env = nav_env()
+    model = tiny_model(env)
+    obs = env.reset(seed=0)[0]
+    a1, state = model.predict(obs, deterministic=True)
+    a2, _ = model.predict(obs, deterministic=False)  # the actor is deterministic either way
+    assert state is None and a1.shape == (6,) and np.array_equal(a1, a2)
+    batch, _ = model.predict(np.stack([obs, obs * 0.5]))
+    assert batch.shape == (2, 6) and np.allclose(batch[0], a1)
+
+
+def test_agent_action_runs_one_actor_with_that_agents_bounds() -> None:
+    low = np.array([-1.0, -1.0, -3.0, 0.0, 10.0, 20.0], dtype=np.float32)
+    high = np.array([1.0, 2.0, 3.0, 0.5, 11.0, 40.0], dtype=np.float32)
+    env = nav_env(action_low=low, action_high=high)
+    model = tiny_model(env)
+    obs = env.reset(seed=1)[0]
+    joint, _ = model.predict(obs)
+    assert np.all(joint >= low) and np.all(joint <= high)
+    policy: MADDPGPolicy = model.policy
+    for i in range(3):
+        single = policy.agent_action(i, obs[i])
+        assert single.shape == (2,)
+        np.testing.assert_allclose(single, joint[2 * i : 2 * i + 2], rtol=1e-6)
+        batch = policy.agent_action(i, np.stack([obs[i], obs[i]]))
+        assert batch.shape == (2, 2)
+    # actor i alone: the other agents' observations do not matter
+    scrambled = obs.copy()
+    scrambled[[0, 2]] = 0.3
+    assert np.allclose(model.predict(scrambled)[0][2:4], joint[2:4])
+    with pytest.raises(ValueError, match=r"agent_index must be in \[0, 3\), got 3"):
+        policy.agent_action(3, obs[0])
+    with pytest.raises(ValueError, match=r"shape \(4,\) or \(batch, 4\), got \(3, 4, 1\)"):
+        policy.agent_action(0, obs[:, :, None])
+
+
+# ---------------------------------------------------------------- save / load
+
+
+def test_save_load_predict_and_continue_learning(tmp_path: Path) -> None:
+    env = nav_env()
+    model = tiny_model(env)
+    model.learn(150)
+    path = tmp_path / "model.zip"
+    model.save(path)
+    obs = env.reset(seed=4)[0]
+
+    loaded = MADDPG.load(path)  # env=None: prediction only
+    assert loaded.env is None and params_equal(model, loaded)
+    np.testing.assert_array_equal(model.predict(obs)[0], loaded.predict(obs)[0])
+    assert loaded.critic_learning_rate == 3e-4 and loaded.maddpg_format_version == 1
+    for name in ("actor", "critic"):
+        saved = getattr(model, name).optimizer.state_dict()["state"]
+        restored = getattr(loaded, name).optimizer.state_dict()["state"]
+        assert all(th.equal(saved[k]["exp_avg"], restored[k]["exp_avg"]) for k in saved)
+
+    resumed = MADDPG.load(path, env=nav_env())
+    resumed.learn(60, reset_num_timesteps=False)
+    assert resumed.num_timesteps == 210 and resumed._n_updates > model._n_updates
+    assert not params_equal(model, resumed)
+
+    policy = load_policy(path)
+    np.testing.assert_array_equal(policy.predict(obs, deterministic=True)[0], model.predict(obs)[0])
+
+
+def test_load_policy_allocates_no_replay_buffer(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    model = tiny_model(nav_env(), buffer_size=1_000_000)
+    model.save(tmp_path / "m.zip")
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("load_policy must not build a replay buffer")
+
+    monkeypatch.setattr(MultiAgentReplayBuffer, "__init__", refuse)
+    policy = load_policy(tmp_path / "m.zip", device="cpu")
+    assert isinstance(policy, MADDPGPolicy) and not policy.training
+    with pytest.raises(AssertionError, match="must not build a replay buffer"):
+        MADDPG.load(tmp_path / "m.zip")
+
+
+def _rewrite_data(src: Path, dst: Path, **changes) -> None:
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for item in zin.namelist():
+            content = zin.read(item)
+            if item == "data":
+                data = json.loads(content)
+                data.update(changes)
+                content = json.dumps(data).encode()
+            zout.writestr(item, content)
+
+
+def test_newer_format_versions_are_refused(tmp_path: Path) -> None:
+    tiny_model(nav_env()).save(tmp_path / "m.zip")
+    _rewrite_data(tmp_path / "m.zip", tmp_path / "future.zip", maddpg_format_version=99)
+    with pytest.raises(ValueError, match="format version 99"):
+        MADDPG.load(tmp_path / "future.zip")
+    with pytest.raises(ValueError, match="format version 99"):
+        load_policy(tmp_path / "future.zip")
+
+
+def test_load_policy_refuses_other_algorithms(tmp_path: Path) -> None:
+    from stable_baselines3 import TD3
+
+    TD3("MlpPolicy", "Pendulum-v1", buffer_size=10).save(tmp_path / "td3.zip")
+    with pytest.raises(ValueError, match="is not a MADDPG model"):
+        load_policy(tmp_path / "td3.zip")
+
+
+def test_golden_zip_still_loads() -> None:
+    """A model saved by this version; if its layout changes, old zips break: bump the format version."""
+    expected = json.loads((DATA / "maddpg_golden_v1.json").read_text())
+    obs = np.array(expected["observation"], dtype=np.float32)
+    model = MADDPG.load(DATA / "maddpg_golden_v1.zip")
+    np.testing.assert_allclose(model.predict(obs)[0], expected["action"], atol=1e-6)
+    policy = load_policy(DATA / "maddpg_golden_v1.zip")
+    np.testing.assert_allclose(policy.agent_action(1, obs[1]), expected["action"][2:4], atol=1e-6)
+    assert sorted(policy.state_dict()) == expected["state_dict_keys"]
+
+
+def test_replay_buffer_save_load_keeps_agent_rewards(tmp_path: Path) -> None:
+    model = tiny_model(nav_env(max_steps=7))
+    model.learn(40)
+    buffer = model.replay_buffer
+    assert isinstance(buffer, MultiAgentReplayBuffer) and buffer.rewards.shape[1:] == (1, 3)
+    model.save_replay_buffer(tmp_path / "buffer.pkl")
+    other = tiny_model(nav_env())
+    other.load_replay_buffer(tmp_path / "buffer.pkl")
+    assert other.replay_buffer.pos == 40
+    np.testing.assert_array_equal(other.replay_buffer.rewards[:40], buffer.rewards[:40])
+    np.testing.assert_array_equal(other.replay_buffer.timeouts[:40], buffer.timeouts[:40])
+
+
+def test_buffer_stores_agent_rewards_and_timeouts_bootstrap() -> None:
+    env = nav_env(max_steps=5)
+    model = tiny_model(env, learning_starts=1000)
+    model.learn(10)
+    buffer = model.replay_buffer
+    # the team reward Monitor saw is the mean of the stored per-agent rewards
+    team = [r for ep in model.ep_info_buffer for r in [ep["r"]]]
+    np.testing.assert_allclose(buffer.rewards[:5, 0].mean(axis=1).sum(), team[0], rtol=1e-5)
+    assert buffer.dones[4, 0] == 1 and buffer.timeouts[4, 0] == 1 and buffer.timeouts[:4, 0].sum() == 0
+    sample = buffer._get_samples(np.arange(10))
+    assert sample.rewards.shape == (10, 3) and sample.observations.shape == (10, 3, 4)
+    assert sample.dones.sum() == 0  # timeouts are not terminations
+
+
+# ---------------------------------------------------------------- VecEnvs, noise, seeding
+
+
+@pytest.mark.parametrize("vec_cls", [DummyVecEnv, SubprocVecEnv])
+def test_multi_env_training(vec_cls) -> None:
+    kwargs = {"start_method": "fork"} if vec_cls is SubprocVecEnv else {}
+    venv = vec_cls([nav_env, nav_env], **kwargs)
+    model = tiny_model(venv)
+    model.learn(120)
+    assert model.num_timesteps == 120 and model.replay_buffer.rewards.shape[1:] == (2, 3)
+    assert model.action_noise.__class__.__name__ == "VectorizedActionNoise"
+    venv.close()
+
+
+def test_vecnormalize_observations_without_reward_normalisation() -> None:
+    venv = VecNormalize(DummyVecEnv([nav_env]), norm_reward=False)
+    model = tiny_model(venv)
+    model.learn(120)
+    # the buffer keeps raw observations; the normaliser's statistics were updated
+    assert np.abs(model.replay_buffer.observations[:120]).max() <= 1.0 + 1e-6
+    assert venv.obs_rms.count > 100
+
+
+def test_default_noise_is_the_papers_ou_process() -> None:
+    model = tiny_model(nav_env())
+    noise = model.action_noise
+    assert isinstance(noise, OrnsteinUhlenbeckActionNoise)
+    assert noise._dt == 1.0 and noise._theta == 0.15 and np.allclose(noise._sigma, 0.2) and noise._sigma.shape == (6,)
+    # TF-Agents OUProcess: x <- (1 - 0.15) x + N(0, 0.2^2)
+    np.random.seed(0)  # noqa: NPY002 (SB3's noise draws from the global generator)
+    noise.reset()
+    xs = np.array([noise() for _ in range(20000)])
+    assert np.corrcoef(xs[1:, 0], xs[:-1, 0])[0, 1] == pytest.approx(0.85, abs=0.02)
+    assert xs.std() == pytest.approx(0.2 / np.sqrt(1 - 0.85**2), rel=0.05)
+    assert tiny_model(nav_env(), action_noise=None).action_noise is None
+    custom = NormalActionNoise(np.zeros(6), 0.1 * np.ones(6))
+    assert tiny_model(nav_env(), action_noise=custom).action_noise is custom
+
+
+def test_target_networks_follow_every_interval_with_tau() -> None:
+    model = tiny_model(nav_env(), tau=0.5, target_update_interval=3, learning_starts=40)
+    model.learn(41)  # one gradient step
+    model.set_logger(configure(None, []))
+    target = model.policy.critic_target.layers[0].weight
+    online = model.policy.critic.layers[0].weight
+    history = []
+    for _ in range(6):
+        before = target.detach().clone()
+        model.train(gradient_steps=1, batch_size=32)
+        history.append(not th.equal(before, target))
+        if history[-1]:
+            th.testing.assert_close(target, 0.5 * before + 0.5 * online.detach(), rtol=0, atol=1e-6)
+    # _n_updates went 2..7: updates at 3 and 6
+    assert history == [False, True, False, False, True, False]
+
+
+def test_same_seed_same_parameters() -> None:
+    def run(seed: int) -> MADDPG:
+        model = tiny_model(nav_env(), seed=seed)
+        model.learn(120)
+        return model
+
+    assert params_equal(run(3), run(3))
+    assert not params_equal(run(3), run(4))
+
+
+def test_optional_configurations_train() -> None:
+    variants = [
+        {"policy_kwargs": {**TINY, "n_critics": 2}, "policy_delay": 2, "target_policy_noise": 0.2},
+        {"policy_kwargs": {**TINY, "share_actor": True, "share_critic": True}, "actor_update": "with_critic"},
+        {"policy_kwargs": {"net_arch": [16, 16], "critic_input": "local"}, "train_freq": (1, "episode")},
+        {"optimize_memory_usage": True, "replay_buffer_kwargs": {"handle_timeout_termination": False}},
+    ]
+    for kwargs in variants:
+        model = tiny_model(nav_env(max_steps=10), **kwargs)
+        model.learn(80)
+        assert model._n_updates > 0
+
+
+def test_logger_csv_has_per_agent_keys(tmp_path: Path) -> None:
+    model = tiny_model(nav_env(max_steps=10))
+    model.set_logger(configure(str(tmp_path), ["csv"]))
+    model.learn(100, log_interval=1)
+    with open(tmp_path / "progress.csv") as f:
+        header = next(csv.reader(io.StringIO(f.read())))
+    assert {"train/actor_loss_2", "train/critic_loss_0", "train/q_mean_1", "rollout/capture_rate"} <= set(header)

@@ -1,0 +1,169 @@
+"""Zoo-format configs: the shipped YAMLs, validation messages, and the objects built from an entry."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
+from stable_baselines3.common.utils import ConstantSchedule, LinearSchedule
+
+from sb3_maddpg.common.env_ids import SCENARIO_ENV_IDS, registered_kwargs, scenario_env_id
+from sb3_maddpg.common.run_config import (
+    ConfigError,
+    accepted_keys,
+    algorithm_keys,
+    build_model_kwargs,
+    load_run_config,
+    load_yaml,
+    select_entry,
+    validate_entry,
+    validate_file,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+MADDPG_YML = ROOT / "zoo_configs" / "maddpg.yml"
+QUICK_YML = ROOT / "zoo_configs" / "quick.yml"
+BASE = {"n_timesteps": 1000, "policy": "MlpPolicy"}
+
+
+def test_scenario_ids_are_registered_with_condition_and_reward():
+    assert sorted(SCENARIO_ENV_IDS) == sorted(
+        f"PursuitEvasion-{r}-C{c}-v0" for r in ("Encircle", "Standard") for c in (1, 2, 3)
+    )
+    assert registered_kwargs("PursuitEvasion-Standard-C3-v0") == {"condition": 3, "reward": "standard"}
+    env = gym.make("PursuitEvasion-Encircle-C2-v0")
+    assert env.unwrapped.config.evader_speed == 11.0
+    assert env.observation_space.shape == (3, 11)
+    assert gym.make("PursuitEvasion-Standard-C1-v0").observation_space.shape == (3, 12)
+    with pytest.raises(ValueError, match=r"expected one of \[1, 2, 3\]"):
+        scenario_env_id("encircle", 4)
+
+
+def test_shipped_configs_validate_and_hold_table_1():
+    data = validate_file(MADDPG_YML)
+    assert sorted(data) == sorted(SCENARIO_ENV_IDS)
+    validate_file(QUICK_YML)
+    validate_file(MADDPG_YML, for_zoo=True)
+    for entry in data.values():
+        assert entry["buffer_size"] == 1_000_000
+        assert entry["batch_size"] == 256
+        assert entry["learning_rate"] == 1e-4
+        assert entry["critic_learning_rate"] == 3e-4
+        assert entry["gamma"] == 0.99
+        assert entry["tau"] == 0.001
+        assert entry["target_update_interval"] == 100
+        assert entry["action_noise"] == "ornstein-uhlenbeck"
+        assert entry["env_kwargs"] == {"evader_training_scale": 0.5, "max_steps": 2500}
+        assert isinstance(entry["policy_kwargs"], str)  # the zoo's format: a string it evals
+
+
+def test_entry_builds_the_papers_noise_and_schedules():
+    from sb3_maddpg import MADDPG
+    from sb3_maddpg.common.training import make_train_env
+
+    run_config = load_run_config(MADDPG_YML, "PursuitEvasion-Encircle-C3-v0", {"buffer_size": 1000})
+    env = make_train_env(run_config, seed=0)
+    assert env.config.evader_speed == 12.5 and env.config.evader_turn_rate == pytest.approx(0.5 * 1.25 * np.pi)
+    policy, kwargs = build_model_kwargs(run_config.hyperparams, 3)
+    assert isinstance(kwargs["learning_rate"], ConstantSchedule)
+    model = MADDPG(policy, env, **kwargs)
+    noise = model.action_noise
+    assert isinstance(noise, OrnsteinUhlenbeckActionNoise)
+    assert noise._dt == 1.0 and noise._theta == 0.15 and np.allclose(noise._sigma, 0.2)
+    assert model.policy.critic_arch == [256, 128] and model.policy.actor_arch == [64, 64]
+    assert model.target_update_interval == 100 and model.tau == 0.001
+
+
+def test_zoo_noise_keys_build_what_the_zoo_builds():
+    entry = {**BASE, "noise_type": "ornstein-uhlenbeck", "noise_std": 0.3, "learning_rate": "lin_0.001"}
+    validate_entry("PursuitEvasion-v0", entry)
+    _, kwargs = build_model_kwargs({**entry, "train_freq": [2, "episode"]}, 3)
+    noise = kwargs["action_noise"]
+    assert isinstance(noise, OrnsteinUhlenbeckActionNoise) and noise._dt == 0.01 and np.allclose(noise._sigma, 0.3)
+    assert isinstance(kwargs["learning_rate"], LinearSchedule) and kwargs["learning_rate"](0.5) == pytest.approx(5e-4)
+    assert kwargs["train_freq"] == (2, "episode")
+    assert "noise_type" not in kwargs and "n_timesteps" not in kwargs
+
+
+@pytest.mark.parametrize(
+    ("env_id", "change", "message"),
+    [
+        ("PursuitEvasion-v0", {"bufer_size": 10}, r"unknown key\(s\) \['bufer_size'\]; accepted: .*'buffer_size'"),
+        ("PursuitEvasion-v0", {"batch_size": "256"}, r"batch_size must be an int >= 1, got '256'"),
+        ("PursuitEvasion-v0", {"buffer_size": -1}, r"buffer_size must be an int >= 1, got -1"),
+        ("PursuitEvasion-v0", {"n_envs": 0}, r"n_envs must be an int >= 1, got 0"),
+        ("PursuitEvasion-v0", {"n_timesteps": -5}, r"n_timesteps must be an int >= 1"),
+        ("PursuitEvasion-v0", {"learning_starts": -1}, r"learning_starts must be an int >= 0"),
+        ("PursuitEvasion-v0", {"tau": 2.0}, r"tau must be a number in \[0.0, 1.0\], got 2.0"),
+        ("PursuitEvasion-v0", {"learning_rate": "fast"}, r"learning_rate must be a number > 0 or 'lin_<number>'"),
+        ("PursuitEvasion-v0", {"train_freq": [1, "year"]}, r"train_freq must be an int >= 1 or \[int >= 1"),
+        ("PursuitEvasion-v0", {"seed": 3}, r"'seed' cannot be set in the YAML \(use --seed\)"),
+        ("PursuitEvasion-v0", {"frame_stack": 2}, r"unknown key\(s\) \['frame_stack'\] \(zoo wrappers"),
+        ("PursuitEvasion-v0", {"noise_type": "pink"}, r"noise_type must be one of \['normal', 'ornstein-uhlenbeck'\]"),
+        ("PursuitEvasion-v0", {"noise_type": "normal"}, r"noise_type needs noise_std"),
+        ("PursuitEvasion-v0", {"action_noise": "gauss"}, r"action_noise must be null or 'ornstein-uhlenbeck'"),
+        ("PursuitEvasion-v0", {"normalize": True}, r"normalize: 'true' normalises the reward too"),
+        ("PursuitEvasion-v0", {"policy": "CnnPolicy"}, r"policy must be one of \['MlpPolicy'\]"),
+        ("PursuitEvasion-v0", {"policy_kwargs": "dict(net_arc=[64])"}, r"unknown policy_kwargs key\(s\) \['net_arc'\]"),
+        ("PursuitEvasion-v0", {"policy_kwargs": "dict(net_arch=[64"}, r"policy_kwargs: cannot evaluate"),
+        ("PursuitEvasion-v0", {"env_kwargs": {"condition": 4}}, r"env_kwargs.condition must be one of \[1, 2, 3\]"),
+        ("PursuitEvasion-v0", {"env_kwargs": {"reward": "dense"}}, r"reward must be one of \['encircle', 'standard'\]"),
+        ("PursuitEvasion-v0", {"env_kwargs": {"evader": "fast"}}, r"evader must be one of \['area_gradient', 'flee'"),
+        ("PursuitEvasion-v0", {"env_kwargs": {"arena": 9}}, r"unknown env_kwargs key\(s\) \['arena'\]; accepted: \["),
+        ("PursuitEvasion-v0", {"env_kwargs": {"n_boundary_points": -1}}, r"n_boundary_points must be an int >= 3"),
+        ("PursuitEvasion-v0", {"env_kwargs": {"max_steps": 0}}, r"max_steps must be an int >= 1, got 0"),
+        ("PursuitEvasion-v0", {"env_kwargs": {"arena_radius": -70.0}}, r"arena_radius must be a finite number > 0"),
+        ("PursuitEvasion-v0", {"env_kwargs": {"evader_training_scale": 1.5}}, r"evader_training_scale must be in"),
+        ("PursuitEvasion-Encircle-C1-v0", {"env_kwargs": {"condition": 2}}, r"contradicts the env id"),
+        ("PursuitEvasion-v0", {"env_kwargs": [1, 2]}, r"env_kwargs must be a mapping"),
+    ],
+)
+def test_bad_entries_name_the_key_and_the_accepted_values(env_id, change, message):
+    with pytest.raises(ConfigError, match=message):
+        validate_entry(env_id, {**BASE, **change})
+
+
+def test_zoo_only_keys_are_accepted_for_the_zoo():
+    validate_entry("PursuitEvasion-v0", {**BASE, "frame_stack": 2}, for_zoo=True)
+    assert "frame_stack" in accepted_keys(for_zoo=True) and "frame_stack" not in accepted_keys()
+    assert {"critic_learning_rate", "target_update_interval", "policy_delay"} <= set(algorithm_keys())
+
+
+def test_entry_selection(tmp_path):
+    path = tmp_path / "two.yml"
+    path.write_text(yaml.safe_dump({"PursuitEvasion-Encircle-C1-v0": BASE, "default": {**BASE, "n_envs": 2}}))
+    data = load_yaml(path)
+    assert select_entry(data, None, "two.yml")[0] == "PursuitEvasion-Encircle-C1-v0"
+    env_id, entry = select_entry(data, "PursuitEvasion-Standard-C2-v0")
+    assert env_id == "PursuitEvasion-Standard-C2-v0" and entry["n_envs"] == 2
+    path.write_text(yaml.safe_dump({"PursuitEvasion-Encircle-C1-v0": BASE, "PursuitEvasion-Encircle-C2-v0": BASE}))
+    with pytest.raises(ConfigError, match=r"choose one with --env-id"):
+        select_entry(load_yaml(path), None)
+    with pytest.raises(ConfigError, match=r"no entry for env id 'X-v0' and no 'default'"):
+        select_entry(load_yaml(path), "X-v0")
+    with pytest.raises(ConfigError, match=r"sb3-maddpg train runs the pursuit-evasion envs"):
+        load_run_config(_write(tmp_path, {"CartPole-v1": BASE}))
+    with pytest.raises(ConfigError, match=r"does not exist"):
+        load_yaml(tmp_path / "missing.yml")
+    (tmp_path / "list.yml").write_text("- 1\n- 2\n")
+    with pytest.raises(ConfigError, match=r"expected a mapping of env id"):
+        load_yaml(tmp_path / "list.yml")
+
+
+def _write(folder: Path, data: dict) -> Path:
+    path = folder / "config.yml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_overrides_are_validated_too(tmp_path):
+    path = _write(tmp_path, {"PursuitEvasion-Encircle-C1-v0": BASE})
+    assert load_run_config(path, overrides={"n_envs": 3}).n_envs == 3
+    with pytest.raises(ConfigError, match=r"n_envs must be an int >= 1, got -2"):
+        load_run_config(path, overrides={"n_envs": -2})
+    resolved = load_run_config(path, overrides={"n_timesteps": 77})
+    assert yaml.safe_load(resolved.to_yaml()) == {"PursuitEvasion-Encircle-C1-v0": {**BASE, "n_timesteps": 77}}
