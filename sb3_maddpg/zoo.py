@@ -2,7 +2,7 @@
 
 The zoo fixes its ``--algo`` choices before ``--gym-packages`` are imported, so a plugin algorithm needs a wrapper
 script (the zoo's documented way): this module adds ``MADDPG`` to ``rl_zoo3.ALGOS`` (and to the copies the zoo's
-modules hold), registers the scenario env ids (:mod:`sb3_maddpg.common.env_ids`) and hands over to the zoo's own
+modules hold), registers the scenario env ids (``import pursuit_evasion``) and hands over to the zoo's own
 ``train()`` / ``enjoy()`` with the remaining arguments. Conveniences: ``--algo maddpg`` is the default, and for
 ``train`` the repository's ``zoo_configs/maddpg.yml`` is the default ``-conf``; a config entry is validated
 before the zoo starts (a bad key fails with the accepted values). Needs the ``[zoo]`` extra (``rl_zoo3``).
@@ -37,7 +37,7 @@ def register_maddpg() -> None:
     import rl_zoo3.train
     import rl_zoo3.utils
 
-    import sb3_maddpg.common.env_ids  # noqa: F401  (registers PursuitEvasion-{Encircle,Standard}-C{1,2,3}-v0)
+    import pursuit_evasion  # noqa: F401  (registers PursuitEvasion-v0 and the six scenario ids)
     from sb3_maddpg import MADDPG
 
     rl_zoo3.ALGOS["maddpg"] = MADDPG

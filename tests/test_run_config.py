@@ -11,7 +11,7 @@ import yaml
 from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
 from stable_baselines3.common.utils import ConstantSchedule, LinearSchedule
 
-from sb3_maddpg.common.env_ids import SCENARIO_ENV_IDS, registered_kwargs, scenario_env_id
+from pursuit_evasion.registration import SCENARIO_ENV_IDS, registered_kwargs, scenario_env_id
 from sb3_maddpg.common.run_config import (
     ConfigError,
     accepted_keys,

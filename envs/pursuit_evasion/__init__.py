@@ -1,20 +1,21 @@
 """Batched numpy pursuit-evasion simulator (paper sections 3.3-3.6); imports neither torch nor SB3.
 
-``import pursuit_evasion`` registers the Gymnasium id ``PursuitEvasion-v0``.
+``import pursuit_evasion`` registers the Gymnasium id ``PursuitEvasion-v0`` and one id per paper scenario,
+``PursuitEvasion-{Encircle,Standard}-C{1,2,3}-v0`` (condition and reward fixed).
 """
-
-from gymnasium.envs.registration import register, registry
 
 from pursuit_evasion.config import CONDITIONS, REWARD_KINDS, ArenaConfig, make_config
 from pursuit_evasion.core import PursuitEvasionSimulator
 from pursuit_evasion.env import PursuitEvasionEnv
 from pursuit_evasion.evaders import EVADERS, EvaderContext, make_evader
+from pursuit_evasion.registration import SCENARIO_ENV_IDS, register_scenario_ids, scenario_env_id
 from pursuit_evasion.scripted import SCRIPTED_POLICIES, make_scripted_policy
 
 __all__ = [
     "CONDITIONS",
     "EVADERS",
     "REWARD_KINDS",
+    "SCENARIO_ENV_IDS",
     "SCRIPTED_POLICIES",
     "ArenaConfig",
     "EvaderContext",
@@ -25,10 +26,10 @@ __all__ = [
     "make_config",
     "make_evader",
     "make_scripted_policy",
+    "scenario_env_id",
 ]
 
-if "PursuitEvasion-v0" not in registry:
-    register(id="PursuitEvasion-v0", entry_point="pursuit_evasion.env:PursuitEvasionEnv")
+register_scenario_ids()
 
 
 def __getattr__(name: str):  # the PettingZoo and SB3 fronts import their libraries only when asked for

@@ -26,7 +26,7 @@ import yaml
 
 from pursuit_evasion.config import CONDITIONS, REWARD_KINDS, ArenaConfig, make_config
 from pursuit_evasion.evaders import EVADERS
-from sb3_maddpg.common.env_ids import SCENARIO_ENV_IDS, is_pursuit_evasion_id, registered_kwargs
+from pursuit_evasion.registration import SCENARIO_ENV_IDS, is_pursuit_evasion_id, registered_kwargs
 
 __all__ = [
     "ALGORITHM_KEY_SPECS",

@@ -1,13 +1,13 @@
 """Gymnasium ids of the paper's six training scenarios (encircling and standard solution, conditions 1-3).
 
-``PursuitEvasion-v0`` (registered by :mod:`pursuit_evasion`) takes the scenario as keyword arguments. The zoo
+``PursuitEvasion-v0`` takes the scenario as keyword arguments. The zoo
 looks hyper-parameters up by env id and builds its evaluation env from the id alone (``env_kwargs`` of the
 YAML go to the training env only), so each scenario gets its own id whose registered kwargs fix condition and
 reward: ``PursuitEvasion-Encircle-C1-v0`` ... ``PursuitEvasion-Standard-C3-v0``. The YAML's ``env_kwargs`` then
 carry only the training curriculum (``evader_training_scale: 0.5``), and the zoo's evaluation episodes run
 against the full-strength evader, as the paper's testing episodes do.
 
-No torch; importing this module registers the ids (idempotent).
+``import pursuit_evasion`` registers ``PursuitEvasion-v0`` and the six scenario ids (idempotent).
 """
 
 from __future__ import annotations
@@ -17,7 +17,6 @@ from typing import Any
 import gymnasium as gym
 from gymnasium.envs.registration import register, registry
 
-import pursuit_evasion  # noqa: F401  (registers PursuitEvasion-v0)
 from pursuit_evasion.config import CONDITIONS, REWARD_KINDS
 
 __all__ = [
@@ -52,7 +51,9 @@ SCENARIO_ENV_IDS: dict[str, dict[str, Any]] = {
 
 
 def register_scenario_ids() -> None:
-    """Register the six scenario ids (no-op for ids already registered)."""
+    """Register ``PursuitEvasion-v0`` and the six scenario ids (no-op for ids already registered)."""
+    if BASE_ENV_ID not in registry:
+        register(id=BASE_ENV_ID, entry_point=ENTRY_POINT)
     for env_id, kwargs in SCENARIO_ENV_IDS.items():
         if env_id not in registry:
             register(id=env_id, entry_point=ENTRY_POINT, kwargs=dict(kwargs))
@@ -75,5 +76,3 @@ def registered_kwargs(env_id: str) -> dict[str, Any]:
         raise ValueError(f"{env_id!r} is not a pursuit-evasion environment id; expected one of {sorted(known)}")
     return dict(gym.spec(_strip_module(env_id)).kwargs)
 
-
-register_scenario_ids()
