@@ -8,6 +8,7 @@ losses of equations (4)-(6) agent by agent. Losses and gradients must agree to 1
 from __future__ import annotations
 
 import copy
+from typing import Any
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ from torch.nn import functional as F
 
 from sb3_maddpg import MADDPG
 from sb3_maddpg.common.envs import MultiAgentNavigationEnv
+from sb3_maddpg.maddpg.policies import MultiAgentActor, MultiAgentCritic
 
 N_AGENTS = 3
 BATCH = 32
@@ -35,7 +37,7 @@ CONFIGS = {
 }
 
 
-def make_model(policy_kwargs: dict, **kwargs) -> MADDPG:
+def make_model(policy_kwargs: dict, **kwargs: Any) -> MADDPG:
     env = MultiAgentNavigationEnv(n_agents=N_AGENTS, action_low=-2.0, action_high=1.0)
     model = MADDPG(
         "MlpPolicy",
@@ -73,7 +75,7 @@ class LoopReference:
         self.policy = model.policy
         self.n, self.od, self.ad = model.n_agents, model.agent_obs_dim, model.agent_act_dim
 
-    def actor(self, net, agent: int, obs_i: th.Tensor) -> th.Tensor:
+    def actor(self, net: MultiAgentActor, agent: int, obs_i: th.Tensor) -> th.Tensor:
         member = 0 if net.share_parameters else agent
         x = obs_i
         if net.id_dim:
@@ -83,10 +85,10 @@ class LoopReference:
             x = th.tanh(x) if k == len(net.layers) - 1 else th.relu(x)
         return x
 
-    def joint_action(self, net, obs: th.Tensor) -> th.Tensor:
+    def joint_action(self, net: MultiAgentActor, obs: th.Tensor) -> th.Tensor:
         return th.cat([self.actor(net, j, obs[:, j]) for j in range(self.n)], dim=1)
 
-    def critic(self, net, copy_index: int, agent: int, obs: th.Tensor, joint: th.Tensor) -> th.Tensor:
+    def critic(self, net: MultiAgentCritic, copy_index: int, agent: int, obs: th.Tensor, joint: th.Tensor) -> th.Tensor:
         group = 0 if net.share_parameters else agent
         member = copy_index * net.n_groups + group
         if net.local:

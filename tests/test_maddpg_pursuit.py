@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -19,7 +20,7 @@ TINY = {"net_arch": {"pi": [16], "qf": [32, 16]}}
 ENV_KWARGS = {"condition": 1, "reward": "encircle", "evader_training_scale": 0.5}
 
 
-def vec_env(n_envs: int, seed: int = 0, **overrides) -> pursuit_evasion.PursuitEvasionVecEnv:
+def vec_env(n_envs: int, seed: int = 0, **overrides: Any) -> pursuit_evasion.PursuitEvasionVecEnv:
     return pursuit_evasion.PursuitEvasionVecEnv(n_envs, seed=seed, **{**ENV_KWARGS, **overrides})
 
 

@@ -6,7 +6,9 @@ import csv
 import io
 import json
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -19,7 +21,7 @@ from stable_baselines3.common.env_checker import check_env
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
-from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecEnv, VecNormalize
 
 from sb3_maddpg import MADDPG, MADDPGPolicy, MultiAgentReplayBuffer, load_policy
 from sb3_maddpg.common.envs import CommitmentGameEnv, MultiAgentNavigationEnv
@@ -28,11 +30,11 @@ TINY = {"net_arch": {"pi": [16], "qf": [32, 16]}}
 DATA = Path(__file__).parent / "data"
 
 
-def nav_env(**kwargs) -> MultiAgentNavigationEnv:
+def nav_env(**kwargs: Any) -> MultiAgentNavigationEnv:
     return MultiAgentNavigationEnv(**kwargs)
 
 
-def tiny_model(env, **kwargs) -> MADDPG:
+def tiny_model(env: gym.Env | VecEnv, **kwargs: Any) -> MADDPG:
     params = {"buffer_size": 5_000, "learning_starts": 50, "batch_size": 32, "seed": 0, "policy_kwargs": TINY}
     params.update(kwargs)
     return MADDPG("MlpPolicy", env, **params)
@@ -44,7 +46,7 @@ def params_equal(a: MADDPG, b: MADDPG) -> bool:
 
 
 @pytest.mark.parametrize("make", [CommitmentGameEnv, nav_env])
-def test_test_envs_pass_the_checkers(make) -> None:
+def test_test_envs_pass_the_checkers(make: Callable[[], gym.Env]) -> None:
     check_env(make())
     gym_check_env(make())
 
@@ -75,7 +77,7 @@ class _OddActionsEnv(gym.Env):
 
 
 class _NoAgentRewardsEnv(MultiAgentNavigationEnv):
-    def step(self, action):
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = super().step(action)
         del info["agent_rewards"]
         return obs, reward, terminated, truncated, info
@@ -257,7 +259,7 @@ def test_load_policy_allocates_no_replay_buffer(tmp_path: Path, monkeypatch: pyt
     model = tiny_model(nav_env(), buffer_size=1_000_000)
     model.save(tmp_path / "m.zip")
 
-    def refuse(*args, **kwargs):
+    def refuse(*args: Any, **kwargs: Any) -> None:
         raise AssertionError("load_policy must not build a replay buffer")
 
     monkeypatch.setattr(MultiAgentReplayBuffer, "__init__", refuse)
@@ -267,7 +269,7 @@ def test_load_policy_allocates_no_replay_buffer(tmp_path: Path, monkeypatch: pyt
         MADDPG.load(tmp_path / "m.zip")
 
 
-def _rewrite_data(src: Path, dst: Path, **changes) -> None:
+def _rewrite_data(src: Path, dst: Path, **changes: Any) -> None:
     with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
         for item in zin.namelist():
             content = zin.read(item)
@@ -337,7 +339,7 @@ def test_buffer_stores_agent_rewards_and_timeouts_bootstrap() -> None:
 
 
 @pytest.mark.parametrize("vec_cls", [DummyVecEnv, SubprocVecEnv])
-def test_multi_env_training(vec_cls) -> None:
+def test_multi_env_training(vec_cls: type[DummyVecEnv] | type[SubprocVecEnv]) -> None:
     kwargs = {"start_method": "fork"} if vec_cls is SubprocVecEnv else {}
     venv = vec_cls([nav_env, nav_env], **kwargs)
     model = tiny_model(venv)

@@ -91,8 +91,9 @@ class MADDPG(OffPolicyAlgorithm):
     :param target_noise_clip: limit for the absolute value of the target policy smoothing noise
     :param actor_update: ``"after_critic"`` (default, the paper's and TF-Agents' order: the actor loss uses the
         critics just updated on the same batch) or ``"with_critic"`` (both losses from the same parameters,
-        one backward pass; the actor loss reuses the critics' forward pass up to the action layer, which saves
-        about a third of the update's arithmetic; the actor then follows the critic of one step before)
+        one backward pass; the actor loss reuses the critics' forward pass up to the action layer, about a
+        fifth less work per update; updates still alternate critic/actor, the actor now sharing its batch
+        with the next critic update instead of the previous one)
     :param torch_threads: number of intra-op threads torch uses, set with ``th.set_num_threads`` when the
         model is set up (1 by default: these networks are small, a second thread gained <= 10% on a 2-core
         machine and collapsed under load); ``None`` leaves torch's setting alone
