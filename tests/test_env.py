@@ -186,3 +186,20 @@ def test_n_pursuers_four_uses_inscribed_circle():
     square = {"pursuers": [[20, 20, 0], [-20, 20, 0], [-20, -20, 0], [20, -20, 0]], "evader": [0, 0, 0]}
     _, info = env.reset(options=square)
     np.testing.assert_allclose(info["control_circle"], [0, 0, 20], atol=1e-9)
+
+
+def test_human_render_draws_without_a_display(monkeypatch):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    monkeypatch.setattr(plt, "pause", lambda interval: None)  # no event loop on a headless machine
+    env = PursuitEvasionEnv(render_mode="human")
+    env.reset(seed=0)
+    env.step(np.zeros(3))
+    figure = env._figure
+    assert figure is not None and len(figure.axes) == 1
+    assert len(figure.axes[0].patches) >= 5  # arena, cell, control circle, 4 agent discs
+    env.close()
+    assert env._figure is None

@@ -1,0 +1,34 @@
+"""The models shipped in trained_agents/ load, and still do what their evaluation tables say."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sb3_maddpg import MADDPG
+from sb3_maddpg.common.evaluation import evaluate_policy_on_condition
+from sb3_maddpg.common.policies import load_pursuer_policy
+from sb3_maddpg.maddpg import load_policy
+
+AGENTS = Path(__file__).resolve().parents[1] / "trained_agents"
+SHIPPED = sorted(p.parent for p in AGENTS.glob("*/model.zip"))
+
+
+def test_there_are_shipped_agents():
+    assert SHIPPED, f"no trained_agents/*/model.zip under {AGENTS}"
+
+
+@pytest.mark.parametrize("agent", SHIPPED, ids=lambda p: p.name)
+def test_shipped_agent_loads_and_matches_its_table(agent):
+    model = MADDPG.load(agent / "model.zip", env=None, device="cpu")
+    assert model.observation_space.shape[0] == 3
+    policy = load_policy(agent / "model.zip", device="cpu")  # policy only (the deploy path)
+    obs = np.zeros(model.observation_space.shape, dtype=np.float32)
+    np.testing.assert_allclose(policy.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0])
+    table = json.loads((agent / "evaluation.json").read_text())
+    rows = table["results"] if isinstance(table, dict) else table
+    row = next(r for r in rows if r["policy"] in ("model", agent.name) and r["condition"] == 1)
+    # 50 of the table's 500 condition-1 episodes (same seed, so the same starts): the rate must agree.
+    result = evaluate_policy_on_condition(load_pursuer_policy(agent / "model.zip"), condition=1, n_episodes=50)
+    assert abs(result.capture_rate - row["capture_rate"]) <= 0.1
