@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from pursuit_evasion.config import REWARD_KINDS, ArenaConfig
+from pursuit_evasion.config import REWARD_KINDS, ArenaConfig, make_config
 from pursuit_evasion.dynamics import step_unicycle
 from pursuit_evasion.evaders import EvaderFn, evader_context, make_evader
 from pursuit_evasion.geometry import control_circle, wrap_angle
@@ -23,6 +23,7 @@ from pursuit_evasion.rewards import reward as compute_reward
 
 __all__ = [
     "PursuitEvasionSimulator",
+    "make_simulator",
     "StepResult",
     "captured_mask",
     "sample_start",
@@ -237,3 +238,31 @@ class PursuitEvasionSimulator:
             "evader_pose": self.evader[index].copy(),
             "control_circle": circle[index].copy(),
         }
+
+
+def make_simulator(
+    condition: int | None = 1,
+    reward: str = "encircle",
+    n_pursuers: int = 3,
+    n_boundary_points: int = 64,
+    evader: str | EvaderFn = "voronoi",
+    evader_training_scale: float = 1.0,
+    n_arenas: int = 1,
+    **config_overrides: Any,
+) -> PursuitEvasionSimulator:
+    """The simulator behind every front, from the fronts' keyword arguments (documented on
+    :class:`~pursuit_evasion.env.PursuitEvasionEnv`); ``config_overrides`` are other ArenaConfig fields."""
+    config = make_config(
+        condition,
+        n_pursuers=n_pursuers,
+        n_boundary_points=n_boundary_points,
+        evader_training_scale=evader_training_scale,
+        **config_overrides,
+    )
+    return PursuitEvasionSimulator(config, reward=reward, evader=evader, n_arenas=n_arenas)
+
+
+def check_render_mode(render_mode: str | None, accepted: Sequence[str]) -> None:
+    """Raise a ``ValueError`` naming an unknown render mode and the accepted ones."""
+    if render_mode is not None and render_mode not in accepted:
+        raise ValueError(f"unknown render_mode {render_mode!r}; expected None or one of {list(accepted)}")

@@ -10,8 +10,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from pursuit_evasion.config import ArenaConfig, make_config
-from pursuit_evasion.core import PursuitEvasionSimulator
+from pursuit_evasion.config import ArenaConfig
+from pursuit_evasion.core import PursuitEvasionSimulator, check_render_mode, make_simulator
 from pursuit_evasion.evaders import EvaderFn
 
 __all__ = ["PursuitEvasionEnv", "TrailRecorder", "make_spaces"]
@@ -77,17 +77,11 @@ class PursuitEvasionEnv(gym.Env):
         render_mode: str | None = None,
         **config_overrides: Any,
     ) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"unknown render_mode {render_mode!r}; expected None or {self.metadata['render_modes']}")
-        config = make_config(
-            condition,
-            n_pursuers=n_pursuers,
-            n_boundary_points=n_boundary_points,
-            evader_training_scale=evader_training_scale,
-            **config_overrides,
+        check_render_mode(render_mode, self.metadata["render_modes"])
+        self.simulator = make_simulator(
+            condition, reward, n_pursuers, n_boundary_points, evader, evader_training_scale, 1, **config_overrides
         )
-        self.config: ArenaConfig = config
-        self.simulator = PursuitEvasionSimulator(config, reward=reward, evader=evader, n_arenas=1)
+        self.config: ArenaConfig = self.simulator.config
         self.observation_space, self.action_space = make_spaces(self.simulator)
         self.render_mode = render_mode
         self.trails = TrailRecorder()

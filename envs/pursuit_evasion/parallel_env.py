@@ -10,8 +10,7 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
-from pursuit_evasion.config import make_config
-from pursuit_evasion.core import PursuitEvasionSimulator
+from pursuit_evasion.core import check_render_mode, make_simulator
 from pursuit_evasion.env import TrailRecorder
 from pursuit_evasion.evaders import EvaderFn
 
@@ -53,16 +52,11 @@ class PursuitEvasionParallelEnv(ParallelEnv):
         render_mode: str | None = None,
         **config_overrides: Any,
     ) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"unknown render_mode {render_mode!r}; expected None or {self.metadata['render_modes']}")
-        self.config = make_config(
-            condition,
-            n_pursuers=n_pursuers,
-            n_boundary_points=n_boundary_points,
-            evader_training_scale=evader_training_scale,
-            **config_overrides,
+        check_render_mode(render_mode, self.metadata["render_modes"])
+        self.simulator = make_simulator(
+            condition, reward, n_pursuers, n_boundary_points, evader, evader_training_scale, 1, **config_overrides
         )
-        self.simulator = PursuitEvasionSimulator(self.config, reward=reward, evader=evader, n_arenas=1)
+        self.config = self.simulator.config
         self.possible_agents = [f"pursuer_{i}" for i in range(self.config.n_pursuers)]
         self.agents: list[str] = []
         self.render_mode = render_mode

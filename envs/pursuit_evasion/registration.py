@@ -75,4 +75,3 @@ def registered_kwargs(env_id: str) -> dict[str, Any]:
         known = [env_id for env_id, spec in registry.items() if spec.entry_point == ENTRY_POINT]
         raise ValueError(f"{env_id!r} is not a pursuit-evasion environment id; expected one of {sorted(known)}")
     return dict(gym.spec(_strip_module(env_id)).kwargs)
-

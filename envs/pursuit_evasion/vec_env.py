@@ -13,8 +13,7 @@ import numpy as np
 from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
-from pursuit_evasion.config import make_config
-from pursuit_evasion.core import PursuitEvasionSimulator
+from pursuit_evasion.core import check_render_mode, make_simulator
 from pursuit_evasion.env import TrailRecorder, make_spaces
 from pursuit_evasion.evaders import EvaderFn
 
@@ -52,16 +51,11 @@ class PursuitEvasionVecEnv(VecEnv):
         render_mode: str | None = None,
         **config_overrides: Any,
     ) -> None:
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"unknown render_mode {render_mode!r}; expected None or 'rgb_array'")
-        self.config = make_config(
-            condition,
-            n_pursuers=n_pursuers,
-            n_boundary_points=n_boundary_points,
-            evader_training_scale=evader_training_scale,
-            **config_overrides,
+        check_render_mode(render_mode, ["rgb_array"])
+        self.simulator = make_simulator(
+            condition, reward, n_pursuers, n_boundary_points, evader, evader_training_scale, n_envs, **config_overrides
         )
-        self.simulator = PursuitEvasionSimulator(self.config, reward=reward, evader=evader, n_arenas=n_envs)
+        self.config = self.simulator.config
         observation_space, action_space = make_spaces(self.simulator)
         self.render_mode = render_mode
         self._attributes: dict[str, list[Any]] = {}

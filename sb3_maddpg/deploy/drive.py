@@ -17,6 +17,7 @@ turn cap, is ``omega`` clipped, and the result says so.
 from __future__ import annotations
 
 import math
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,6 +25,7 @@ import numpy as np
 from pursuit_evasion.geometry import wrap_angle
 
 __all__ = [
+    "validate_treads",
     "VECTOR_MAX_TURN_RATE",
     "VECTOR_TRACK_WIDTH_MM",
     "VECTOR_TREAD_LIMIT_MM_S",
@@ -180,4 +182,31 @@ def integrate_treads(
     out[..., 0] = p[..., 0] + chord * np.cos(mid)
     out[..., 1] = p[..., 1] + chord * np.sin(mid)
     out[..., 2] = wrap_angle(yaw + 2.0 * half)
+    return out
+
+
+def validate_treads(
+    treads: Mapping[str, tuple[float, float]], robot_names: Collection[str], limit: float
+) -> dict[str, tuple[float, float]]:
+    """The :class:`~sb3_maddpg.deploy.interfaces.FleetBackend` ``send`` contract that every backend enforces
+    before anything is sent: a mapping of known robot names to two finite tread speeds within ``limit`` mm/s.
+
+    :raises ValueError: naming the robot and the bad value.
+    :return: the speeds as floats, clipped to the limit (a rounding excess of 1e-9 relative is accepted).
+    """
+    if not isinstance(treads, Mapping):
+        raise ValueError(f"treads must be a mapping name -> (left_mm_s, right_mm_s), got {treads!r}")
+    out: dict[str, tuple[float, float]] = {}
+    for name, value in treads.items():
+        if name not in robot_names:
+            raise ValueError(f"unknown robot {name!r}; robots are {list(robot_names)}")
+        try:
+            left, right = (float(v) for v in value)
+        except (TypeError, ValueError):
+            raise ValueError(f"treads of robot {name!r} must be two numbers (left, right), got {value!r}") from None
+        if not (math.isfinite(left) and math.isfinite(right)):
+            raise ValueError(f"treads of robot {name!r} must be finite, got {value!r}")
+        if max(abs(left), abs(right)) > limit * (1.0 + 1e-9):
+            raise ValueError(f"treads of robot {name!r} exceed the tread limit {limit} mm/s: {value!r}")
+        out[name] = (min(max(left, -limit), limit), min(max(right, -limit), limit))
     return out

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sb3_maddpg.deploy.clock import Clock, VirtualClock
-from sb3_maddpg.deploy.drive import DriveLimits, integrate_treads, wrap_angle
+from sb3_maddpg.deploy.drive import DriveLimits, integrate_treads, validate_treads, wrap_angle
 from sb3_maddpg.deploy.interfaces import FleetError, PoseFrame, RobotHealth
 
 FAULT_KINDS: tuple[str, ...] = (
@@ -308,25 +308,8 @@ class SimulatedFleet:
             raise FleetError(failures[0][1] + (f"; also {others}" if others else ""), robot=failures[0][0])
 
     def _validate(self, treads: Mapping[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
-        """The backend contract (as ``VectorFleet``): known robots, two finite speeds within the tread limit;
-        bad input raises ``ValueError`` before anything is sent."""
-        if not isinstance(treads, Mapping):
-            raise ValueError(f"treads must be a mapping name -> (left_mm_s, right_mm_s), got {treads!r}")
-        limit = self.limits.tread_limit
-        out = {}
-        for name, value in treads.items():
-            if name not in self._index:
-                raise ValueError(f"unknown robot {name!r}; robots are {list(self.robot_names)}")
-            try:
-                left, right = (float(v) for v in value)
-            except (TypeError, ValueError):
-                raise ValueError(f"treads of robot {name!r} must be two numbers (left, right), got {value!r}") from None
-            if not (math.isfinite(left) and math.isfinite(right)):
-                raise ValueError(f"treads of robot {name!r} must be finite, got {value!r}")
-            if max(abs(left), abs(right)) > limit * (1.0 + 1e-9):
-                raise ValueError(f"treads of robot {name!r} exceed the tread limit {limit} mm/s: {value!r}")
-            out[name] = (min(max(left, -limit), limit), min(max(right, -limit), limit))
-        return out
+        """The backend contract (as ``VectorFleet``): :func:`~sb3_maddpg.deploy.drive.validate_treads`."""
+        return validate_treads(treads, self.robot_names, self.limits.tread_limit)
 
     def stop_all(self) -> None:
         """Zero every reachable robot's treads (after the command latency). Never raises."""

@@ -34,7 +34,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
-from sb3_maddpg.deploy.drive import VECTOR_TREAD_LIMIT_MM_S
+from sb3_maddpg.deploy.drive import VECTOR_TREAD_LIMIT_MM_S, validate_treads
 from sb3_maddpg.deploy.interfaces import FleetError, RobotHealth
 
 logger = logging.getLogger(__name__)
@@ -448,23 +448,7 @@ class VectorFleet:
             raise FleetError(errors[names[0]] + (f"; also {others}" if others else ""), robot=names[0])
 
     def _validate(self, treads: Mapping[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
-        if not isinstance(treads, Mapping):
-            raise ValueError(f"treads must be a mapping name -> (left_mm_s, right_mm_s), got {treads!r}")
-        out: dict[str, tuple[float, float]] = {}
-        limit = self.max_tread_speed
-        for name, value in treads.items():
-            if name not in self._links:
-                raise ValueError(f"unknown robot {name!r}; robots are {list(self.robot_names)}")
-            try:
-                left, right = (float(v) for v in value)
-            except (TypeError, ValueError):
-                raise ValueError(f"treads of robot {name!r} must be two numbers (left, right), got {value!r}") from None
-            if not (math.isfinite(left) and math.isfinite(right)):
-                raise ValueError(f"treads of robot {name!r} must be finite, got {value!r}")
-            if max(abs(left), abs(right)) > limit * (1.0 + 1e-9):
-                raise ValueError(f"treads of robot {name!r} exceed max_tread_speed={limit} mm/s: {value!r}")
-            out[name] = (min(max(left, -limit), limit), min(max(right, -limit), limit))
-        return out
+        return validate_treads(treads, self.robot_names, self.max_tread_speed)
 
     def _refusal(self, link: _Link, now: float) -> str | None:
         if link.robot is None:

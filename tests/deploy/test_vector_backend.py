@@ -298,7 +298,7 @@ def test_bad_input_raises_value_error_naming_the_value(fake, fleet):
         fleet.send({"p0": (1.0, 1.0), "p1": (1.0, 1.0)}, timeout=0.5)
     with pytest.raises(ValueError, match="must be finite"):
         fleet.send({"p0": (float("nan"), 1.0)}, timeout=0.5)
-    with pytest.raises(ValueError, match="exceed max_tread_speed=220.0"):
+    with pytest.raises(ValueError, match="exceed the tread limit 220.0 mm/s"):
         fleet.send({"p0": (221.0, 0.0)}, timeout=0.5)
     with pytest.raises(ValueError, match="two numbers"):
         fleet.send({"p0": (1.0,)}, timeout=0.5)
