@@ -31,3 +31,5 @@ PursuitEvasion-Encircle-C3-v0: &budget
     max_steps: 2500
 
 PursuitEvasion-Standard-C3-v0: *budget
+
+PursuitEvasion-Encircle-C1-v0: *budget
