@@ -115,7 +115,7 @@ class ScriptedPolicy:
 
 def infer_observation(policy: Any, n_pursuers: int | None = None) -> str:
     """Which observation (``"encircle"`` | ``"standard"``) matches the policy's observation space."""
-    from pursuit_evasion.observations import observation_dim
+    from sb3_maddpg.common.policies import infer_observation_kind
 
     space = getattr(policy, "observation_space", None)
     shape = getattr(space, "shape", None)
@@ -124,13 +124,7 @@ def infer_observation(policy: Any, n_pursuers: int | None = None) -> str:
     n = int(shape[0]) if len(shape) == 2 else n_pursuers
     if n is None:
         raise ValueError(f"cannot infer the number of pursuers from shape {tuple(shape)}; pass n_pursuers=")
-    matches = [kind for kind in REWARD_KINDS if observation_dim(kind, n) == shape[-1]]
-    if len(matches) != 1:
-        raise ValueError(
-            f"cannot infer the observation from shape {tuple(shape)} (matches {matches}); pass one of "
-            f"{list(REWARD_KINDS)}"
-        )
-    return matches[0]
+    return infer_observation_kind(int(shape[-1]), n)
 
 
 def make_policy(model: str | Path | None, scripted: str | None, observation: str | None = None) -> DeployPolicy:
