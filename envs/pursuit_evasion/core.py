@@ -162,7 +162,7 @@ class PursuitEvasionSimulator:
         n = config.n_pursuers
         self.pursuers = np.zeros((self.n_arenas, n, 3))
         self.evader = np.zeros((self.n_arenas, 3))
-        self.evader[:, 0] = 0.5 * config.arena_radius  # valid placeholder until reset
+        self.evader[:, 0] = 0.5 * config.arena_radius  # valid poses before the first reset
         self.pursuers[:, :, 0] = -0.5 * config.arena_radius
         self.pursuers[:, :, 1] = np.linspace(-10.0, 10.0, n)
         self.steps = np.zeros(self.n_arenas, dtype=np.int64)
