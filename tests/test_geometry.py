@@ -181,3 +181,18 @@ def test_voronoi_evader_outside_arena_is_projected_in():
     with np.errstate(all="raise"):
         area, centroid = voronoi_centroid(evader, pursuers, R, 64)
     assert np.all(area > 0) and np.all(np.hypot(centroid[:, 0], centroid[:, 1]) < R)
+
+
+def test_largest_inscribed_circle_is_optimal_for_six_points():
+    from scipy.spatial import ConvexHull
+
+    rng = np.random.default_rng(5)
+    points = rng.uniform(-60, 60, (15, 6, 2))
+    centre, radius = largest_inscribed_circle(points)
+    for b in range(len(points)):
+        equations = ConvexHull(points[b]).equations  # n . x + d <= 0 inside, |n| = 1
+        distance = -(equations[:, :2] @ centre[b] + equations[:, 2])
+        assert distance.min() == pytest.approx(radius[b], abs=1e-7)  # touches the hull, stays inside
+        samples = rng.uniform(-60, 60, (5000, 2))
+        best_sampled = (-(samples @ equations[:, :2].T + equations[:, 2])).min(axis=1).max()
+        assert best_sampled <= radius[b] + 1e-9

@@ -71,14 +71,15 @@ def incircle(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 @lru_cache(maxsize=16)
 def _triples(n: int) -> np.ndarray:
-    return np.array(list(itertools.combinations(range(n * (n - 1)), 3)), dtype=np.intp)
+    return np.array(list(itertools.combinations(range(n), 3)), dtype=np.intp)
 
 
 def largest_inscribed_circle(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Largest circle inside the convex hull of each point set (its Chebyshev centre), exactly.
 
     The optimum of ``max_x min_j dist(x, edge_j)`` lies where three hull-edge lines are equidistant, so every
-    triple of hull edges is solved and the best feasible one kept: O(N^6) but vectorised, fine for N <= 8.
+    triple of hull edges is solved and the best feasible one kept. A hull has at most N edges, which are
+    compacted into N slots per arena first: C(N, 3) triples (56 for N = 8), vectorised over B.
 
     :param points: ``[B, N, 2]`` with N >= 3.
     :return: centre ``[B, 2]`` and radius ``[B]``; radius 0 and the mean point if the hull is degenerate.
@@ -98,6 +99,11 @@ def largest_inscribed_circle(points: np.ndarray) -> tuple[np.ndarray, np.ndarray
     safe_length = np.where(length > 0, length, 1.0)
     normal = np.stack([direction[..., 1], -direction[..., 0]], axis=-1) / safe_length[..., None]
     offset = np.einsum("bpk,bpk->bp", normal, start)
+    # Keep the (at most N) hull edges of each arena in N slots.
+    slots = np.argsort(~is_edge, axis=1, kind="stable")[:, :n_points]
+    is_edge = np.take_along_axis(is_edge, slots, axis=1)
+    normal = np.take_along_axis(normal, slots[..., None], axis=1)
+    offset = np.take_along_axis(offset, slots, axis=1)
     triples = _triples(n_points)
     n_t, b_t = normal[:, triples], offset[:, triples]  # [B, T, 3, 2], [B, T, 3]
     system = np.concatenate([n_t, np.ones(n_t.shape[:-1] + (1,))], axis=-1)  # n . x + r = b
