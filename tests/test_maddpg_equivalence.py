@@ -184,6 +184,58 @@ def test_critic_loss_and_gradients_match_loop(name: str) -> None:
         assert_close(g_stacked, g_loop)
 
 
+@pytest.mark.parametrize("name", sorted([*CONFIGS, "tanh"]))
+def test_explicit_critic_gradients_match_loop(name: str) -> None:
+    """The chain rule written out (``set_critic_gradients``) gives the loop's losses and gradients (and
+    autograd's, which is the reference for tanh: the loop hard-codes ReLU)."""
+    config = {"activation_fn": th.nn.Tanh} if name == "tanh" else CONFIGS[name]
+    smoothing = {"target_policy_noise": 0.3, "target_noise_clip": 0.4} if "matd3" in name else {}
+    model = make_model(config, **smoothing)
+    assert model.uses_explicit_gradients
+    data = random_batch(seed=4)
+    params = list(model.policy.critic.parameters())
+
+    th.manual_seed(5)
+    per_agent, q_mean, base = model.set_critic_gradients(data)
+    explicit_grads = [p.grad for p in params]
+    assert all(g is not None for g in explicit_grads)
+
+    noise = None
+    if smoothing:
+        th.manual_seed(5)
+        noise = th.randn(BATCH, N_AGENTS * 2, dtype=th.float64).mul(0.3).clamp(-0.4, 0.4)
+    if name != "tanh":
+        loop = LoopReference(model).critic_losses(data, noise)
+        loop_grads = grads(loop.sum(), params)
+        assert_close(per_agent, loop)
+        for g_explicit, g_loop in zip(explicit_grads, loop_grads, strict=True):
+            assert g_explicit.shape == g_loop.shape
+            assert_close(g_explicit, g_loop)
+    # the losses, gradients, statistics and reusable base are those of the autograd path
+    th.manual_seed(5)
+    total, per_agent_autograd, q_mean_autograd, base_autograd = model.critic_loss(data)
+    assert_close(per_agent, per_agent_autograd)
+    for g_explicit, g_autograd in zip(explicit_grads, grads(total, params), strict=True):
+        assert g_autograd.abs().sum() > 0
+        assert_close(g_explicit, g_autograd)
+    assert_close(q_mean, q_mean_autograd)
+    assert_close(base, base_autograd)
+
+
+def test_explicit_gradients_need_a_known_activation() -> None:
+    env = MultiAgentNavigationEnv(n_agents=N_AGENTS)
+    kwargs = {"policy_kwargs": {"net_arch": [8], "activation_fn": th.nn.ELU}, "buffer_size": 10}
+    assert not MADDPG("MlpPolicy", env, **kwargs).uses_explicit_gradients  # "auto" falls back to autograd
+    with pytest.raises(ValueError, match="gradients='explicit' needs a critic activation in"):
+        MADDPG("MlpPolicy", env, gradients="explicit", **kwargs)
+    with pytest.raises(ValueError, match="gradients must be one of"):
+        MADDPG("MlpPolicy", env, gradients="manual", buffer_size=10)
+    model = MADDPG("MlpPolicy", env, gradients="autograd", buffer_size=10)
+    assert not model.uses_explicit_gradients
+    with pytest.raises(ValueError, match="explicit gradients support the activations"):
+        MADDPG("MlpPolicy", env, **kwargs).critic.parameter_gradients(None, th.zeros(1))  # type: ignore[arg-type]
+
+
 @pytest.mark.parametrize("name", sorted(CONFIGS))
 def test_actor_loss_and_gradients_match_loop(name: str) -> None:
     model = make_model(CONFIGS[name])
@@ -225,10 +277,13 @@ def test_each_actor_gets_only_its_own_objective() -> None:
         assert (g0[2] - g1[2]).abs().max() > 1e-6
 
 
+@pytest.mark.parametrize("gradients", ["explicit", "autograd"])
 @pytest.mark.parametrize("actor_update", ["after_critic", "with_critic"])
-def test_one_train_step_matches_loop_update(actor_update: str) -> None:
+def test_one_train_step_matches_loop_update(actor_update: str, gradients: str) -> None:
     """A full gradient step (critic, then actor, targets every step) equals the loop update with Adam."""
-    model = make_model({}, actor_update=actor_update, tau=0.2, target_update_interval=1, learning_starts=0)
+    model = make_model(
+        {}, actor_update=actor_update, gradients=gradients, tau=0.2, target_update_interval=1, learning_starts=0
+    )
     data = random_batch(seed=3)
     reference = copy.deepcopy(model.policy)
     ref_model = copy.copy(model)
@@ -278,3 +333,23 @@ def test_observation_space_must_be_per_agent_rows() -> None:
     with pytest.raises(ValueError, match="Box action space"):
         multi_agent_dims(spaces.Box(-1, 1, (3, 4)), spaces.Discrete(3))
     assert multi_agent_dims(spaces.Box(-1, 1, (3, 4)), spaces.Box(-1, 1, (6,))) == (3, 4, 2)
+
+
+def test_matmul_precision_is_set_for_the_update_and_restored() -> None:
+    env = MultiAgentNavigationEnv(n_agents=N_AGENTS)
+    with pytest.raises(ValueError, match="matmul_precision must be None or one of"):
+        MADDPG("MlpPolicy", env, matmul_precision="fp8", buffer_size=10)
+    model = MADDPG("MlpPolicy", env, matmul_precision="bf16", buffer_size=200, learning_starts=20, seed=0)
+    seen = []
+    sample = model.replay_buffer.sample
+
+    def recording_sample(batch_size: int, env: Any = None) -> ReplayBufferSamples:
+        seen.append(th.backends.mkldnn.matmul.fp32_precision)
+        return sample(batch_size, env=env)
+
+    model.replay_buffer.sample = recording_sample  # type: ignore[method-assign]
+    before = th.backends.mkldnn.matmul.fp32_precision
+    model.learn(40)
+    assert seen and set(seen) == {"bf16"}
+    assert th.backends.mkldnn.matmul.fp32_precision == before
+    assert all(th.isfinite(p).all() for p in model.policy.parameters())

@@ -160,6 +160,8 @@ ALGORITHM_KEY_SPECS: dict[str, tuple[str, Callable[[Any], bool]]] = {
     "target_policy_noise": _number_in(0.0),
     "target_noise_clip": _number_in(0.0),
     "torch_threads": ("an int >= 1 or null", lambda v: v is None or (_is_int(v) and v >= 1)),
+    "gradients": ("'auto', 'explicit' or 'autograd'", lambda v: v in ("auto", "explicit", "autograd")),
+    "matmul_precision": ("null, 'ieee', 'bf16' or 'tf32'", lambda v: v in (None, "ieee", "bf16", "tf32")),
     "stats_window_size": _int_at_least(1),
     "policy_kwargs": ('a mapping or a Python expression string, e.g. "dict(net_arch=[64, 64])"', _dict_or_expression),
 }

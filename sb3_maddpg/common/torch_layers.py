@@ -12,6 +12,9 @@ import torch as th
 from torch import nn
 from torch.nn import functional as F
 
+#: Activations whose backward pass :func:`activation_backward` knows (the explicit-gradient update needs it).
+EXPLICIT_ACTIVATIONS: tuple[type[nn.Module], ...] = (nn.ReLU, nn.Tanh)
+
 
 def activate(x: th.Tensor, activation: nn.Module) -> th.Tensor:
     """Apply ``activation`` to ``x``, in place for ReLU/Tanh/LeakyReLU/ELU.
@@ -166,3 +169,45 @@ class BatchedLinear(nn.Module):
             f"n_members={self.n_members}, in_features={self.in_features}, "
             f"extra_features={self.extra_features}, out_features={self.out_features}"
         )
+
+
+def activation_backward(grad_output: th.Tensor, output: th.Tensor, activation: nn.Module) -> th.Tensor:
+    """Gradient with respect to an activation's input, from its *output* (all ReLU and tanh need).
+
+    :param grad_output: gradient with respect to the activation's output.
+    :param output: the activation's output (ReLU: ``> 0`` where the input was; tanh: ``tanh(input)``).
+    :param activation: an ``nn.ReLU`` or ``nn.Tanh`` (see ``EXPLICIT_ACTIVATIONS``).
+    :return: the gradient with respect to the activation's input (a new tensor).
+    """
+    kind = type(activation)
+    if kind is nn.ReLU:
+        # one fused kernel: grad where output > 0, else 0 (what autograd's ReluBackward runs)
+        return th.ops.aten.threshold_backward(grad_output, output, 0)
+    if kind is nn.Tanh:
+        return th.ops.aten.tanh_backward(grad_output, output)
+    raise ValueError(f"no explicit backward for activation {activation!r}; supported: {EXPLICIT_ACTIVATIONS}")
+
+
+def weight_gradient(inputs: th.Tensor, grad_output: th.Tensor) -> th.Tensor:
+    """Gradient of a ``BatchedLinear`` weight: ``inputs[m].T @ grad_output[m]`` for every member ``m``.
+
+    :param inputs: the layer's input, ``[M, B, in]``, or ``[B, in]`` when every member got the same input.
+    :param grad_output: gradient with respect to the layer's output, ``[M, B, out]``.
+    :return: ``[M, in, out]``.
+    """
+    if inputs.dim() == 2:
+        return th.matmul(inputs.T, grad_output)
+    return th.bmm(inputs.transpose(1, 2), grad_output)
+
+
+def input_gradient(weight: th.Tensor, grad_output: th.Tensor) -> th.Tensor:
+    """Gradient with respect to a ``BatchedLinear`` input: ``grad_output[m] @ weight[m].T``.
+
+    :param weight: ``[M, in, out]`` (the layer's ``weight``, or ``extra_weight`` for the second input).
+    :param grad_output: ``[M, B, out]``.
+    :return: ``[M, B, in]``.
+    """
+    if weight.shape[2] == 1:
+        # one output unit: an outer product, cheaper as a broadcast multiply than as a matmul
+        return grad_output * weight.transpose(1, 2)
+    return th.bmm(grad_output, weight.transpose(1, 2))

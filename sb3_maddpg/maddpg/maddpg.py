@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import contextlib
 from collections import deque
+from collections.abc import Iterator
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -32,6 +34,12 @@ SelfMADDPG = TypeVar("SelfMADDPG", bound="MADDPG")
 
 #: Orders of the actor and critic updates within one gradient step (see the ``actor_update`` parameter).
 ACTOR_UPDATES: tuple[str, ...] = ("after_critic", "with_critic")
+
+#: How the critics' gradients are computed (see the ``gradients`` parameter).
+GRADIENT_MODES: tuple[str, ...] = ("auto", "explicit", "autograd")
+
+#: ``matmul_precision`` values per device type (torch's ``fp32_precision`` of the oneDNN / cuBLAS backend).
+MATMUL_PRECISIONS: dict[str, tuple[str, ...]] = {"cpu": ("ieee", "bf16", "tf32"), "cuda": ("ieee", "tf32")}
 
 #: ``action_noise`` names that build the paper's Ornstein-Uhlenbeck noise (sigma 0.2, theta 0.15, Table 1).
 OU_NOISE_NAMES: tuple[str, ...] = ("ornstein-uhlenbeck", "ou")
@@ -94,6 +102,16 @@ class MADDPG(OffPolicyAlgorithm):
         one backward pass; the actor loss reuses the critics' forward pass up to the action layer, about a
         fifth less work per update; updates still alternate critic/actor, the actor now sharing its batch
         with the next critic update instead of the previous one)
+    :param gradients: how the critics' gradients are computed: ``"explicit"`` (the chain rule written out with
+        batched matmuls, no autograd graph: the same numbers, ~1.3x faster updates), ``"autograd"``, or
+        ``"auto"`` (default: explicit when the critic's activation is ReLU or tanh, else autograd). The actors'
+        gradients always come from autograd (their networks are small).
+    :param matmul_precision: precision of the float32 matmuls during ``train`` (torch's ``fp32_precision``
+        of the device's matmul backend, set for the update and restored after): ``None`` (default) leaves
+        torch's setting alone (exact float32 unless changed), ``"ieee"`` forces exact float32, ``"bf16"``
+        (CPU) multiplies in bfloat16 with float32 inputs, outputs and accumulation (oneDNN, fast on CPUs
+        with AMX/AVX512-BF16: ~3x on the critics' largest matmul; the products are rounded to 8 bits of
+        mantissa, as TPUs do by default), ``"tf32"`` (CUDA, or CPUs that support it)
     :param torch_threads: number of intra-op threads torch uses, set with ``th.set_num_threads`` when the
         model is set up (1 by default: these networks are small, a second thread gained <= 10% on a 2-core
         machine and collapsed under load); ``None`` leaves torch's setting alone
@@ -140,6 +158,8 @@ class MADDPG(OffPolicyAlgorithm):
         target_policy_noise: float = 0.0,
         target_noise_clip: float = 0.5,
         actor_update: str = "after_critic",
+        gradients: str = "auto",
+        matmul_precision: str | None = None,
         torch_threads: int | None = 1,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -168,6 +188,11 @@ class MADDPG(OffPolicyAlgorithm):
             _check_number("torch_threads", torch_threads, 1, integer=True)
         if actor_update not in ACTOR_UPDATES:
             raise ValueError(f"actor_update must be one of {ACTOR_UPDATES}, got {actor_update!r}")
+        if gradients not in GRADIENT_MODES:
+            raise ValueError(f"gradients must be one of {GRADIENT_MODES}, got {gradients!r}")
+        all_precisions = sorted({p for values in MATMUL_PRECISIONS.values() for p in values})
+        if matmul_precision is not None and matmul_precision not in all_precisions:
+            raise ValueError(f"matmul_precision must be None or one of {all_precisions}, got {matmul_precision!r}")
         if replay_buffer_class is not None and not (
             isinstance(replay_buffer_class, type) and issubclass(replay_buffer_class, MultiAgentReplayBuffer)
         ):
@@ -209,6 +234,8 @@ class MADDPG(OffPolicyAlgorithm):
         self.target_policy_noise = target_policy_noise
         self.target_noise_clip = target_noise_clip
         self.actor_update = actor_update
+        self.gradients = gradients
+        self.matmul_precision = matmul_precision
         self.torch_threads = torch_threads
         self.maddpg_format_version = MADDPG_FORMAT_VERSION
         self._capture_length_buffer: deque | None = None
@@ -250,6 +277,18 @@ class MADDPG(OffPolicyAlgorithm):
             self.lr_schedule if self.critic_learning_rate is None else FloatSchedule(self.critic_learning_rate)
         )
         self._create_aliases()
+        if self.matmul_precision is not None:
+            allowed = MATMUL_PRECISIONS.get(self.device.type, ("ieee",))
+            if self.matmul_precision not in allowed:
+                raise ValueError(
+                    f"matmul_precision {self.matmul_precision!r} is not available on device {self.device}: "
+                    f"expected one of {allowed} (or None)"
+                )
+        if self.gradients == "explicit" and not self.critic.supports_explicit_gradients:
+            raise ValueError(
+                f"gradients='explicit' needs a critic activation in (ReLU, Tanh), got {self.critic.activation!r}: "
+                f"use gradients='auto' or 'autograd'"
+            )
         update_learning_rate(self.actor.optimizer, self.lr_schedule(1.0))
         update_learning_rate(self.critic.optimizer, self.critic_lr_schedule(1.0))
 
@@ -260,11 +299,33 @@ class MADDPG(OffPolicyAlgorithm):
         self.critic_target = self.policy.critic_target
         # parameter lists walked once, not at every update
         self._actor_params = list(self.actor.parameters())
+        self._critic_params = list(self.critic.parameters())
         self._online_params = [*self.critic.parameters(), *self.actor.parameters()]
         self._target_params = [*self.critic_target.parameters(), *self.actor_target.parameters()]
 
     def _param_dtype(self) -> th.dtype:
         return self._actor_params[0].dtype
+
+    @property
+    def uses_explicit_gradients(self) -> bool:
+        """Whether ``train`` computes the critics' gradients explicitly (see the ``gradients`` parameter)."""
+        mode = getattr(self, "gradients", "auto")  # models saved before the option existed: "auto"
+        return mode == "explicit" or (mode == "auto" and self.critic.supports_explicit_gradients)
+
+    @contextlib.contextmanager
+    def _matmul_precision(self) -> Iterator[None]:
+        """Set ``matmul_precision`` on the device's matmul backend for the duration of an update."""
+        precision = getattr(self, "matmul_precision", None)
+        if precision is None:
+            yield
+            return
+        backend = th.backends.cuda.matmul if self.device.type == "cuda" else th.backends.mkldnn.matmul
+        previous = backend.fp32_precision
+        backend.fp32_precision = precision
+        try:
+            yield
+        finally:
+            backend.fp32_precision = previous
 
     def _update_targets(self) -> None:
         """Soft update of all target networks, ``target <- (1 - tau) * target + tau * online`` (SB3's
@@ -295,20 +356,16 @@ class MADDPG(OffPolicyAlgorithm):
         update_learning_rate(self.actor.optimizer, actor_lr)
         update_learning_rate(self.critic.optimizer, critic_lr)
 
-    def critic_loss(self, replay_data: ReplayBufferSamples) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor]:
-        """The critics' loss on a batch (equations (4)-(5)), summed over agents and critic copies.
+    def td_target(self, replay_data: ReplayBufferSamples) -> th.Tensor:
+        """The critics' regression target ``y_i`` of equation (5), ``[N, B]`` (no gradient).
 
-        Target ``y_i = r_i + gamma * (1 - done) * min_c Q'_{i,c}(x', mu'_1(o'_1), ..., mu'_N(o'_N))``, with
-        clipped Gaussian noise on the target actions when ``target_policy_noise > 0`` (MATD3); ``done`` excludes
+        ``y_i = r_i + gamma * (1 - done) * min_c Q'_{i,c}(x', mu'_1(o'_1), ..., mu'_N(o'_N))``, with clipped
+        Gaussian noise on the target actions when ``target_policy_noise > 0`` (MATD3); ``done`` excludes
         timeouts, so a truncated episode bootstraps.
 
         :param replay_data: a batch from the ``MultiAgentReplayBuffer``.
-        :return: the total loss (scalar, differentiable), the per-agent losses ``[N]`` and the per-agent mean
-            Q-value of the first critic copy ``[N]`` (both detached), and the critics' action-layer base
-            (``MultiAgentCritic.action_layer_base``) that the ``"with_critic"`` actor update reuses.
         """
         dtype = self._param_dtype()
-        obs = replay_data.observations.to(dtype)
         next_obs = replay_data.next_observations.to(dtype)
         with th.no_grad():
             next_actions = self.actor_target(next_obs)
@@ -319,11 +376,42 @@ class MADDPG(OffPolicyAlgorithm):
             next_q = self.critic_target(next_obs, next_actions)
             next_q = next_q.min(dim=0).values if next_q.shape[0] > 1 else next_q[0]
             not_done = 1.0 - replay_data.dones.to(dtype).reshape(1, -1)
-            target_q = replay_data.rewards.to(dtype).T + not_done * self.gamma * next_q
+            return replay_data.rewards.to(dtype).T + not_done * self.gamma * next_q
+
+    def critic_loss(self, replay_data: ReplayBufferSamples) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor]:
+        """The critics' loss on a batch (equations (4)-(5)), summed over agents and critic copies (autograd).
+
+        :param replay_data: a batch from the ``MultiAgentReplayBuffer``.
+        :return: the total loss (scalar, differentiable), the per-agent losses ``[N]`` and the per-agent mean
+            Q-value of the first critic copy ``[N]`` (both detached), and the critics' action-layer base
+            (``MultiAgentCritic.action_layer_base``) that the ``"with_critic"`` actor update reuses.
+        """
+        target_q = self.td_target(replay_data)
+        obs = replay_data.observations.to(self._param_dtype())
         base = self.critic.action_layer_base(obs)
-        current_q = self.critic.forward_from_base(base, replay_data.actions.to(dtype))
+        current_q = self.critic.forward_from_base(base, replay_data.actions.to(obs.dtype))
         per_agent = (current_q - target_q).square().mean(dim=2).sum(dim=0)
         return per_agent.sum(), per_agent.detach(), current_q[0].detach().mean(dim=1), base
+
+    def set_critic_gradients(self, replay_data: ReplayBufferSamples) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
+        """The critics' loss of :meth:`critic_loss`, with its gradients written to the critics' ``.grad``
+        explicitly (``MultiAgentCritic.parameter_gradients``) instead of by autograd.
+
+        :param replay_data: a batch from the ``MultiAgentReplayBuffer``.
+        :return: the per-agent losses ``[N]``, the per-agent mean Q-value of the first critic copy ``[N]``, and
+            the critics' action-layer base (for the ``"with_critic"`` actor update).
+        """
+        target_q = self.td_target(replay_data)
+        with th.no_grad():
+            obs = replay_data.observations.to(self._param_dtype())
+            current_q, cache = self.critic.forward_cached(obs, replay_data.actions.to(obs.dtype))
+            error = current_q - target_q
+            per_agent = error.square().mean(dim=2).sum(dim=0)
+            # d/dq of sum_{c,i} mean_b (q - y)^2
+            grads = self.critic.parameter_gradients(cache, error.mul_(2.0 / error.shape[2]))
+        for param, grad in zip(self._critic_params, grads, strict=True):
+            param.grad = grad
+        return per_agent, current_q[0].mean(dim=1), cache.base
 
     def joint_actions_for_actor_update(self, buffer_actions: th.Tensor, policy_actions: th.Tensor) -> th.Tensor:
         """Joint action each agent's critic evaluates in the actor update (equation (6)).
@@ -351,59 +439,65 @@ class MADDPG(OffPolicyAlgorithm):
 
         :param replay_data: a batch from the ``MultiAgentReplayBuffer``.
         :param critic_base: the critics' action-layer base from :meth:`critic_loss` on the same batch and
-            the same critic parameters, to skip recomputing it; the critics' parameters are then used
-            detached, so the loss sends gradients to the actors only.
+            the same critic parameters, to skip recomputing it. The critics' parameters are always used
+            detached: the loss sends gradients to the actors only.
         :return: the total loss (scalar, differentiable) and the per-agent losses ``[N]`` (detached).
         """
         dtype = self._param_dtype()
         obs = replay_data.observations.to(dtype)
         joint = self.joint_actions_for_actor_update(replay_data.actions.to(dtype), self.actor(obs))
         if critic_base is None:
-            q = self.critic(obs, joint, n_copies=1)[0]
+            # the observation part of the critics does not depend on the actors: no graph for it
+            with th.no_grad():
+                base = self.critic.action_layer_base(obs, n_copies=1)
         else:
             base = critic_base[: self.critic.n_groups].detach()
-            q = self.critic.forward_from_base(base, joint, n_copies=1, detach=True)[0]
+        q = self.critic.forward_from_base(base, joint, n_copies=1, detach=True)[0]
         per_agent = -q.mean(dim=1)
         return per_agent.sum(), per_agent.detach()
+
+    def _actor_backward(self, actor_loss: th.Tensor) -> None:
+        self.actor.optimizer.zero_grad(set_to_none=True)
+        # the actor loss uses detached critic parameters: only the actors get gradients
+        actor_loss.backward()
 
     def train(self, gradient_steps: int, batch_size: int = 256) -> None:
         # Switch to train mode (this affects batch norm / dropout)
         self.policy.set_training_mode(True)
         self._update_learning_rates()
         assert self.replay_buffer is not None
-        actor_params = self._actor_params
+        explicit = self.uses_explicit_gradients
         critic_losses, actor_losses, q_means = [], [], []
-        for _ in range(gradient_steps):
-            self._n_updates += 1
-            replay_data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
-            update_actor = self._n_updates % self.policy_delay == 0
-
-            critic_loss, per_agent_critic, q_mean, critic_base = self.critic_loss(replay_data)
-            critic_losses.append(per_agent_critic)
-            q_means.append(q_mean)
-            if update_actor and self.actor_update == "with_critic":
-                actor_loss, per_agent_actor = self.actor_loss(replay_data, critic_base)
-                actor_losses.append(per_agent_actor)
-                self.critic.optimizer.zero_grad(set_to_none=True)
-                self.actor.optimizer.zero_grad(set_to_none=True)
-                # the actor term uses detached critic parameters: each optimizer gets its own gradient
-                (critic_loss + actor_loss).backward()
-                self.critic.optimizer.step()
-                self.actor.optimizer.step()
-            else:
-                self.critic.optimizer.zero_grad(set_to_none=True)
-                critic_loss.backward()
-                self.critic.optimizer.step()
+        with self._matmul_precision():
+            for _ in range(gradient_steps):
+                self._n_updates += 1
+                replay_data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+                update_actor = self._n_updates % self.policy_delay == 0
+                if explicit:
+                    per_agent_critic, q_mean, critic_base = self.set_critic_gradients(replay_data)
+                else:
+                    critic_loss, per_agent_critic, q_mean, critic_base = self.critic_loss(replay_data)
+                    self.critic.optimizer.zero_grad(set_to_none=True)
+                    critic_loss.backward()
+                critic_losses.append(per_agent_critic)
+                q_means.append(q_mean)
+                if update_actor and self.actor_update == "with_critic":
+                    # both losses from the same parameters: the actor loss reuses the critics' forward pass,
+                    # and its backward must run before the critic step changes the weights it reads
+                    actor_loss, per_agent_actor = self.actor_loss(replay_data, critic_base)
+                    self._actor_backward(actor_loss)
+                    self.critic.optimizer.step()
+                else:
+                    self.critic.optimizer.step()
+                    if update_actor:
+                        actor_loss, per_agent_actor = self.actor_loss(replay_data)
+                        self._actor_backward(actor_loss)
                 if update_actor:
-                    actor_loss, per_agent_actor = self.actor_loss(replay_data)
                     actor_losses.append(per_agent_actor)
-                    self.actor.optimizer.zero_grad(set_to_none=True)
-                    # gradients for the actors only: the critics' weight gradients are not computed
-                    actor_loss.backward(inputs=actor_params)
                     self.actor.optimizer.step()
 
-            if self._n_updates % self.target_update_interval == 0:
-                self._update_targets()
+                if self._n_updates % self.target_update_interval == 0:
+                    self._update_targets()
 
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         critic_mean = th.stack(critic_losses).mean(dim=0).tolist()
@@ -480,6 +574,7 @@ class MADDPG(OffPolicyAlgorithm):
             "actor_target",
             "critic_target",
             "_actor_params",
+            "_critic_params",
             "_online_params",
             "_target_params",
         ]

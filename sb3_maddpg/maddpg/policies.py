@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import io
 import pathlib
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 import torch as th
@@ -16,7 +16,14 @@ from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from stable_baselines3.common.utils import ConstantSchedule
 from torch import nn
 
-from sb3_maddpg.common.torch_layers import BatchedLinear, activate
+from sb3_maddpg.common.torch_layers import (
+    EXPLICIT_ACTIVATIONS,
+    BatchedLinear,
+    activate,
+    activation_backward,
+    input_gradient,
+    weight_gradient,
+)
 from sb3_maddpg.common.utils import multi_agent_dims
 
 #: Version of the saved-model layout (policy state-dict keys, saved attributes). A zip written by a newer
@@ -108,6 +115,20 @@ class MultiAgentActor(nn.Module):
             x = layer.member_forward(member, x)
             x = x.tanh_() if k == last else activate(x, self.activation)
         return x
+
+
+class CriticForwardCache(NamedTuple):
+    """What :meth:`MultiAgentCritic.forward_cached` keeps for :meth:`MultiAgentCritic.parameter_gradients`.
+
+    :param inputs: the input of every layer (layer ``k > 0``: the activation output of layer ``k - 1``).
+    :param actions: the action input of the action layer.
+    :param base: the action layer's pre-activation without the action term (what
+        :meth:`MultiAgentCritic.action_layer_base` returns for these observations).
+    """
+
+    inputs: list[th.Tensor]
+    actions: th.Tensor
+    base: th.Tensor
 
 
 class MultiAgentCritic(nn.Module):
@@ -271,6 +292,65 @@ class MultiAgentCritic(nn.Module):
         for layer in self._layers_after_action:
             x = layer(activate(x, self.activation), members=members, detach=detach)
         return x.reshape(copies, self.n_agents, -1)
+
+    @property
+    def supports_explicit_gradients(self) -> bool:
+        """Whether :meth:`parameter_gradients` knows the backward pass of this critic's activation."""
+        return type(self.activation) in EXPLICIT_ACTIVATIONS
+
+    def forward_cached(self, obs: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, CriticForwardCache]:
+        """All critic copies' Q-values, keeping what :meth:`parameter_gradients` needs (call under ``no_grad``).
+
+        :param obs: ``[B, N, obs_dim]``.
+        :param actions: the joint action ``[B, N * act_dim]`` every agent's critic evaluates.
+        :return: Q-values ``[n_critics, N, B]`` and the cache.
+        """
+        copies = self.n_critics
+        x = self._obs_inputs(obs)
+        if copies > 1 and x.dim() == 3:
+            x = x.repeat(copies, 1, 1)
+        a = self._action_inputs(actions)
+        if copies > 1 and a.dim() == 3:
+            a = a.repeat(copies, 1, 1)
+        inputs: list[th.Tensor] = []
+        base = x
+        last = len(self.layers) - 1
+        for k, layer in enumerate(self.layers):
+            inputs.append(x)
+            z = layer.forward_main(x)
+            if k == self.action_layer:
+                base = z
+                z = layer.add_extra(z, a)  # a new tensor: ``base`` stays what it is
+            x = z if k == last else activate(z, self.activation)
+        return x.reshape(copies, self.n_agents, -1), CriticForwardCache(inputs, a, base)
+
+    def parameter_gradients(self, cache: CriticForwardCache, grad_q: th.Tensor) -> list[th.Tensor]:
+        """Gradients of a loss with respect to every critic parameter, by the chain rule written out.
+
+        Equal to what autograd computes for the same forward pass (tested), with none of its bookkeeping:
+        this is the largest part of an update, and the per-op overhead of autograd was about a third of it.
+
+        :param cache: from :meth:`forward_cached`.
+        :param grad_q: gradient of the loss with respect to the Q-values, ``[n_critics, N, B]``.
+        :return: one gradient per parameter, in the order of ``self.parameters()``.
+        """
+        if not self.supports_explicit_gradients:
+            raise ValueError(
+                f"explicit gradients support the activations {EXPLICIT_ACTIVATIONS}, this critic uses "
+                f"{self.activation!r}: use gradients='autograd'"
+            )
+        grad = grad_q.reshape(self.n_members, -1, 1)
+        per_layer: list[list[th.Tensor]] = []
+        for k in range(len(self.layers) - 1, -1, -1):
+            layer, x = self.layers[k], cache.inputs[k]
+            grads = [weight_gradient(x, grad), grad.sum(dim=1, keepdim=True)]
+            if layer.extra_weight is not None:
+                grads.append(weight_gradient(cache.actions, grad))
+            per_layer.append(grads)
+            if k > 0:
+                # x is layer k-1's activation output, all its backward needs
+                grad = activation_backward(input_gradient(layer.weight, grad), x, self.activation)
+        return [g for grads in reversed(per_layer) for g in grads]
 
     def forward(self, obs: th.Tensor, actions: th.Tensor, n_copies: int | None = None) -> th.Tensor:
         """Q-values of every agent's critic(s).
