@@ -1,12 +1,14 @@
 """Training speed: SB3 TD3 (one central agent) vs MADDPG (3 agents) on PursuitEvasion-v0, in one run.
 
-Both use the same layer sizes (actor 64-64, critic 256-128), batch 256, 1 gradient update per env step, one
-torch thread, one env. Timed after ``learning_starts`` (so every timed step trains). Rounds are interleaved
-(TD3, MADDPG, ...) so that load from other processes on a shared machine hits all of them alike; the best
-round of each is reported (the least disturbed one), with the median beside it.
+All use the same layer sizes (actor 64-64, critic 256-128), batch 256, 1 gradient update per env step, one
+torch thread. "1 env": one ``gym.make`` env (SB3 wraps it in a DummyVecEnv); "8 arenas": the batched
+``PursuitEvasionVecEnv`` with 8 arenas and ``gradient_steps=8`` (still 1 update per env step: the rollout
+work is shared by 8 steps). Timed after ``learning_starts`` (so every timed step trains). Rounds are
+interleaved (TD3, MADDPG, ...) so that load from other processes on a shared machine hits all of them alike;
+the best round of each is reported (the least disturbed one), with the median beside it.
 
-    python benchmarks/bench_train.py                 # defaults: 1500 timed steps, 3 rounds
-    python benchmarks/bench_train.py --steps 3000 --rounds 5 --markdown
+    python benchmarks/bench_train.py                 # defaults: 1600 timed steps, 3 rounds
+    python benchmarks/bench_train.py --steps 3200 --rounds 5 --markdown
 
 Also prints the update cost alone (``model.train`` on a filled buffer, no env), which separates the
 algorithm from the simulator.
@@ -15,6 +17,7 @@ algorithm from the simulator.
 from __future__ import annotations
 
 import argparse
+import copy
 import platform
 import statistics
 import time
@@ -26,33 +29,47 @@ from stable_baselines3 import TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.logger import configure
 
-import pursuit_evasion  # noqa: F401  (registers PursuitEvasion-v0)
+import pursuit_evasion  # (registers PursuitEvasion-v0)
 from sb3_maddpg import MADDPG
 
 ENV_KWARGS = {"condition": 1, "reward": "encircle", "evader_training_scale": 0.5}
 NET_ARCH = {"pi": [64, 64], "qf": [256, 128]}
 
 
+N_ARENAS = 8
+BASELINE = "SB3 TD3 (1 agent), 1 env"
+
+
 def make_env() -> gym.Env:
     return gym.make("PursuitEvasion-v0", **ENV_KWARGS)
 
 
+def make_arenas() -> pursuit_evasion.PursuitEvasionVecEnv:
+    return pursuit_evasion.PursuitEvasionVecEnv(N_ARENAS, seed=0, **ENV_KWARGS)
+
+
 def builders(warmup: int) -> dict[str, Callable[[], BaseAlgorithm]]:
-    common = {"batch_size": 256, "train_freq": 1, "gradient_steps": 1, "learning_starts": warmup, "seed": 0}
-    common["buffer_size"] = 200_000
+    common: dict = {"batch_size": 256, "train_freq": 1, "learning_starts": warmup, "seed": 0, "buffer_size": 200_000}
+    common["policy_kwargs"] = {"net_arch": NET_ARCH}
+    one = {**common, "gradient_steps": 1}
+    arenas = {**common, "gradient_steps": N_ARENAS}
+    fast = {"actor_update": "with_critic", "matmul_precision": "bf16"}
     return {
-        "SB3 TD3 (1 agent)": lambda: TD3("MlpPolicy", make_env(), policy_kwargs={"net_arch": NET_ARCH}, **common),
-        "MADDPG (3 agents)": lambda: MADDPG("MlpPolicy", make_env(), policy_kwargs={"net_arch": NET_ARCH}, **common),
-        "MADDPG, actor_update=with_critic": lambda: MADDPG(
-            "MlpPolicy", make_env(), policy_kwargs={"net_arch": NET_ARCH}, actor_update="with_critic", **common
-        ),
+        BASELINE: lambda: TD3("MlpPolicy", make_env(), **one),
+        "MADDPG (3 agents), 1 env": lambda: MADDPG("MlpPolicy", make_env(), **one),
+        "MADDPG, gradients=autograd, 1 env": lambda: MADDPG("MlpPolicy", make_env(), gradients="autograd", **one),
+        "MADDPG, with_critic + bf16, 1 env": lambda: MADDPG("MlpPolicy", make_env(), **fast, **one),
+        f"SB3 TD3 (1 agent), {N_ARENAS} arenas": lambda: TD3("MlpPolicy", make_arenas(), **arenas),
+        f"MADDPG (3 agents), {N_ARENAS} arenas": lambda: MADDPG("MlpPolicy", make_arenas(), **arenas),
+        f"MADDPG, with_critic + bf16, {N_ARENAS} arenas": lambda: MADDPG("MlpPolicy", make_arenas(), **fast, **arenas),
     }
 
 
 def steps_per_second(model: BaseAlgorithm, steps: int) -> float:
+    done_before = model.num_timesteps
     start = time.perf_counter()
     model.learn(steps, reset_num_timesteps=False)
-    return steps / (time.perf_counter() - start)
+    return (model.num_timesteps - done_before) / (time.perf_counter() - start)
 
 
 def updates_per_second(model: BaseAlgorithm, updates: int) -> float:
@@ -61,9 +78,80 @@ def updates_per_second(model: BaseAlgorithm, updates: int) -> float:
     return updates / (time.perf_counter() - start)
 
 
+def update_floor_seconds(model: MADDPG, repeats: int = 200) -> dict[str, float]:
+    """Lower bound of one default MADDPG update in eager PyTorch: only its matmuls (same shapes and order, on
+    a copy of the model's weights), its two fused Adam steps and one replay-buffer sample, each timed in its
+    own loop (best of 3 loops of ``repeats``); no elementwise op, no Python between them.
+
+    :return: seconds per update of each part.
+    """
+    policy = copy.deepcopy(model.policy)
+    critic, actor, batch = policy.critic, policy.actor, 256
+    n, ad = model.n_agents, model.agent_act_dim
+    c1, c2, c3 = critic.layers  # obs -> 256, (256 + joint action) -> 128, 128 -> 1
+    assert c2.extra_weight is not None
+    a_layers = list(actor.layers)
+    gen = th.Generator().manual_seed(0)
+
+    def rand(*shape: int) -> th.Tensor:
+        return th.randn(*shape, generator=gen)
+
+    joint_obs, joint_act = rand(batch, c1.in_features), rand(batch, c2.extra_features)
+    a_inputs = [rand(n, batch, layer.in_features) for layer in a_layers]
+    a_grads = [rand(n, batch, layer.out_features) for layer in a_layers]
+    h1, g2, own = rand(n, batch, c1.out_features), rand(n, batch, c2.out_features), rand(n, batch, ad)
+    w_own = c2.extra_weight[:, :ad].detach()
+
+    def matmuls() -> None:
+        for _ in range(2):  # target actors; the actors in the actor update
+            for layer, x in zip(a_layers, a_inputs, strict=True):
+                th.bmm(x, layer.weight)
+        for _ in range(3):  # target critics; critics; observation part again with updated weights (actor update)
+            th.matmul(joint_obs, c1.weight)
+            th.bmm(h1, c2.weight)
+            th.matmul(joint_act, c2.extra_weight)
+            th.bmm(g2, c3.weight)
+        # critic backward: weight gradients of the layers and the action block, input gradient of layer 2
+        th.bmm(g2.transpose(1, 2), g2[:, :, :1])
+        th.bmm(h1.transpose(1, 2), g2)
+        th.matmul(joint_act.T, g2)
+        th.bmm(g2, c2.weight.transpose(1, 2))
+        th.matmul(joint_obs.T, h1)
+        # actor update: own-action term and its gradient, then the actors' backward
+        th.bmm(own, w_own)
+        th.bmm(g2, w_own.transpose(1, 2))
+        for k in range(len(a_layers) - 1, -1, -1):
+            th.bmm(a_inputs[k].transpose(1, 2), a_grads[k])
+            if k > 0:
+                th.bmm(a_grads[k], a_layers[k].weight.transpose(1, 2))
+
+    with th.no_grad():
+        for param in [*critic.parameters(), *actor.parameters()]:
+            param.grad = th.zeros_like(param)
+
+    def adam_steps() -> None:
+        critic.optimizer.step()
+        actor.optimizer.step()
+
+    def sample() -> None:
+        model.replay_buffer.sample(batch)
+
+    parts = {}
+    with th.no_grad():
+        for name, work in (("matmuls", matmuls), ("Adam steps", adam_steps), ("sample", sample)):
+            best = float("inf")
+            for _ in range(3):
+                start = time.perf_counter()
+                for _ in range(repeats):
+                    work()
+                best = min(best, (time.perf_counter() - start) / repeats)
+            parts[name] = best
+    return parts
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--steps", type=int, default=1500, help="timed env steps per round (each with 1 update)")
+    parser.add_argument("--steps", type=int, default=1600, help="timed env steps per round (each with 1 update)")
     parser.add_argument("--warmup", type=int, default=600, help="untimed steps first (= learning_starts)")
     parser.add_argument("--rounds", type=int, default=3, help="interleaved timing rounds")
     parser.add_argument("--updates", type=int, default=300, help="updates per round of the update-only timing")
@@ -78,7 +166,7 @@ def main() -> None:
         if isinstance(model, MADDPG):
             model.torch_threads = args.threads
         th.set_num_threads(args.threads)
-        model.learn(args.warmup + 50)  # fill the buffer, then 50 steps that train (allocations, caches)
+        model.learn(args.warmup + 64)  # fill the buffer, then 64 steps that train (allocations, caches)
         model.set_logger(configure(None, []))
         models[name] = model
 
@@ -89,19 +177,35 @@ def main() -> None:
             env_rates[name].append(steps_per_second(model, args.steps))
             update_rates[name].append(updates_per_second(model, args.updates))
 
-    baseline = "SB3 TD3 (1 agent)"
+    baseline = BASELINE
     best_base, best_base_updates = max(env_rates[baseline]), max(update_rates[baseline])
     print(f"torch {th.__version__}, {args.threads} thread(s), {platform.processor() or platform.machine()}")
     print(f"PursuitEvasion-v0 {ENV_KWARGS}, batch 256, actor 64-64, critic 256-128, 1 update/step")
-    print(f"{'algorithm':34s} {'env-steps/s best (median)':>26s} {'vs TD3':>7s}", end="")
+    print(f"{'algorithm':44s} {'env-steps/s best (median)':>26s} {'vs TD3':>7s}", end="")
     print(f" {'updates/s best (median)':>24s} {'vs TD3':>7s}")
     rows = []
     for name in models:
         best, median = max(env_rates[name]), statistics.median(env_rates[name])
         ubest, umedian = max(update_rates[name]), statistics.median(update_rates[name])
         rows.append((name, best, median, best / best_base, ubest, umedian, ubest / best_base_updates))
-        print(f"{name:34s} {best:14.0f} ({median:6.0f})     {best / best_base:6.2f}x", end="")
+        print(f"{name:44s} {best:14.0f} ({median:6.0f})     {best / best_base:6.2f}x", end="")
         print(f" {ubest:12.0f} ({umedian:6.0f})    {ubest / best_base_updates:6.2f}x")
+    # the arithmetic floor of MADDPG's update, and what it allows at most with the rollout cost measured above
+    maddpg_name = "MADDPG (3 agents), 1 env"
+    parts = update_floor_seconds(models[maddpg_name])  # type: ignore[arg-type]
+    floor = sum(parts.values())
+    rollout = 1.0 / max(env_rates[maddpg_name]) - 1.0 / max(update_rates[maddpg_name])
+    arenas_name = f"MADDPG (3 agents), {N_ARENAS} arenas"
+    rollout_arenas = max(0.0, 1.0 / max(env_rates[arenas_name]) - 1.0 / max(update_rates[arenas_name]))
+    detail = ", ".join(f"{name} {seconds * 1e6:.0f}" for name, seconds in parts.items())
+    print(f"MADDPG update floor (its matmuls, 2 fused Adam steps, 1 sample; nothing else): {floor * 1e6:.0f} us")
+    print(f"  ({detail} us); the full update measured above: {1e6 / max(update_rates[maddpg_name]):.0f} us")
+    for label, cost in (("1 env", rollout), (f"{N_ARENAS} arenas", rollout_arenas)):
+        bound = 1.0 / (floor + cost)
+        print(
+            f"  with the measured rollout cost per env step ({label}: {cost * 1e6:.0f} us): at most {bound:.0f} "
+            f"env-steps/s = {bound / best_base:.2f}x TD3"
+        )
     if args.markdown:
         print()
         print("| algorithm | env-steps/s (best of rounds) | median | vs TD3 | updates/s alone | vs TD3 |")

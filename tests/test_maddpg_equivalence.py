@@ -222,6 +222,31 @@ def test_explicit_critic_gradients_match_loop(name: str) -> None:
     assert_close(base, base_autograd)
 
 
+@pytest.mark.parametrize("name", sorted([*CONFIGS, "tanh"]))
+def test_explicit_actor_gradients_match_loop(name: str) -> None:
+    """``set_actor_gradients`` (own-action correction of the action layer, chain rule written out) gives the
+    loop's actor losses and gradients, with the critics' base recomputed or reused."""
+    config = {"activation_fn": th.nn.Tanh} if name == "tanh" else CONFIGS[name]
+    model = make_model(config)
+    data = random_batch(seed=6)
+    params = list(model.policy.actor.parameters())
+    total, per_agent_autograd = model.actor_loss(data)
+    reference_grads = grads(total, params)
+    if name != "tanh":
+        loop = LoopReference(model).actor_losses(data)
+        assert_close(per_agent_autograd, loop)
+        for g_autograd, g_loop in zip(reference_grads, grads(loop.sum(), params), strict=True):
+            assert_close(g_autograd, g_loop)
+    _, _, _, base = model.critic_loss(data)
+    for critic_base in (None, base.detach()):
+        per_agent = model.set_actor_gradients(data, critic_base)
+        assert_close(per_agent, per_agent_autograd)
+        for p, g_ref in zip(params, reference_grads, strict=True):
+            assert g_ref.abs().sum() > 0
+            assert p.grad is not None and p.grad.shape == p.shape
+            assert_close(p.grad, g_ref)
+
+
 def test_explicit_gradients_need_a_known_activation() -> None:
     env = MultiAgentNavigationEnv(n_agents=N_AGENTS)
     kwargs = {"policy_kwargs": {"net_arch": [8], "activation_fn": th.nn.ELU}, "buffer_size": 10}

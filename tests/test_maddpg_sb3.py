@@ -255,6 +255,19 @@ def test_save_load_predict_and_continue_learning(tmp_path: Path) -> None:
     np.testing.assert_array_equal(policy.predict(obs, deterministic=True)[0], model.predict(obs)[0])
 
 
+def test_update_options_survive_save_load(tmp_path: Path) -> None:
+    model = tiny_model(nav_env(), gradients="autograd", matmul_precision="bf16", actor_update="with_critic")
+    model.save(tmp_path / "m.zip")
+    loaded = MADDPG.load(tmp_path / "m.zip", env=nav_env())
+    assert (loaded.gradients, loaded.matmul_precision, loaded.actor_update) == ("autograd", "bf16", "with_critic")
+    assert not loaded.uses_explicit_gradients
+    loaded.learn(30, reset_num_timesteps=False)
+    # a zip saved before these options existed loads with the defaults
+    del loaded.__dict__["gradients"], loaded.__dict__["matmul_precision"]
+    assert loaded.uses_explicit_gradients
+    loaded.learn(10, reset_num_timesteps=False)
+
+
 def test_load_policy_allocates_no_replay_buffer(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     model = tiny_model(nav_env(), buffer_size=1_000_000)
     model.save(tmp_path / "m.zip")

@@ -98,14 +98,13 @@ class MADDPG(OffPolicyAlgorithm):
         (target policy smoothing; 0: MADDPG; MATD3: 0.2)
     :param target_noise_clip: limit for the absolute value of the target policy smoothing noise
     :param actor_update: ``"after_critic"`` (default, the paper's and TF-Agents' order: the actor loss uses the
-        critics just updated on the same batch) or ``"with_critic"`` (both losses from the same parameters,
-        one backward pass; the actor loss reuses the critics' forward pass up to the action layer, about a
-        fifth less work per update; updates still alternate critic/actor, the actor now sharing its batch
-        with the next critic update instead of the previous one)
-    :param gradients: how the critics' gradients are computed: ``"explicit"`` (the chain rule written out with
-        batched matmuls, no autograd graph: the same numbers, ~1.3x faster updates), ``"autograd"``, or
-        ``"auto"`` (default: explicit when the critic's activation is ReLU or tanh, else autograd). The actors'
-        gradients always come from autograd (their networks are small).
+        critics just updated on the same batch) or ``"with_critic"`` (both losses from the same parameters;
+        the actor loss reuses the critics' forward pass up to the action layer, ~10% more updates/s; updates
+        still alternate critic/actor, the actor now sharing its batch with the next critic update instead of
+        the previous one)
+    :param gradients: how the critics' and actors' gradients are computed: ``"explicit"`` (the chain rule
+        written out with batched matmuls, no autograd graph: the same numbers, ~7-10% more updates/s),
+        ``"autograd"``, or ``"auto"`` (default: explicit when the activation is ReLU or tanh, else autograd)
     :param matmul_precision: precision of the float32 matmuls during ``train`` (torch's ``fp32_precision``
         of the device's matmul backend, set for the update and restored after): ``None`` (default) leaves
         torch's setting alone (exact float32 unless changed), ``"ieee"`` forces exact float32, ``"bf16"``
@@ -284,11 +283,12 @@ class MADDPG(OffPolicyAlgorithm):
                     f"matmul_precision {self.matmul_precision!r} is not available on device {self.device}: "
                     f"expected one of {allowed} (or None)"
                 )
-        if self.gradients == "explicit" and not self.critic.supports_explicit_gradients:
-            raise ValueError(
-                f"gradients='explicit' needs a critic activation in (ReLU, Tanh), got {self.critic.activation!r}: "
-                f"use gradients='auto' or 'autograd'"
-            )
+        for name, net in (("critic", self.critic), ("actor", self.actor)):
+            if self.gradients == "explicit" and not net.supports_explicit_gradients:
+                raise ValueError(
+                    f"gradients='explicit' needs a {name} activation in (ReLU, Tanh), got {net.activation!r}: "
+                    f"use gradients='auto' or 'autograd'"
+                )
         update_learning_rate(self.actor.optimizer, self.lr_schedule(1.0))
         update_learning_rate(self.critic.optimizer, self.critic_lr_schedule(1.0))
 
@@ -308,9 +308,10 @@ class MADDPG(OffPolicyAlgorithm):
 
     @property
     def uses_explicit_gradients(self) -> bool:
-        """Whether ``train`` computes the critics' gradients explicitly (see the ``gradients`` parameter)."""
+        """Whether ``train`` computes the gradients explicitly (see the ``gradients`` parameter)."""
         mode = getattr(self, "gradients", "auto")  # models saved before the option existed: "auto"
-        return mode == "explicit" or (mode == "auto" and self.critic.supports_explicit_gradients)
+        supported = self.critic.supports_explicit_gradients and self.actor.supports_explicit_gradients
+        return mode == "explicit" or (mode == "auto" and supported)
 
     @contextlib.contextmanager
     def _matmul_precision(self) -> Iterator[None]:
@@ -456,10 +457,37 @@ class MADDPG(OffPolicyAlgorithm):
         per_agent = -q.mean(dim=1)
         return per_agent.sum(), per_agent.detach()
 
-    def _actor_backward(self, actor_loss: th.Tensor) -> None:
+    def _actor_gradients(
+        self, replay_data: ReplayBufferSamples, critic_base: th.Tensor | None, explicit: bool
+    ) -> th.Tensor:
+        if explicit:
+            return self.set_actor_gradients(replay_data, critic_base)
+        actor_loss, per_agent_actor = self.actor_loss(replay_data, critic_base)
         self.actor.optimizer.zero_grad(set_to_none=True)
         # the actor loss uses detached critic parameters: only the actors get gradients
         actor_loss.backward()
+        return per_agent_actor
+
+    def set_actor_gradients(self, replay_data: ReplayBufferSamples, critic_base: th.Tensor | None = None) -> th.Tensor:
+        """The actors' loss of :meth:`actor_loss`, with its gradients written to the actors' ``.grad``
+        explicitly (``MultiAgentCritic.actor_objective``, ``MultiAgentActor.parameter_gradients``).
+
+        :param replay_data: a batch from the ``MultiAgentReplayBuffer``.
+        :param critic_base: as in :meth:`actor_loss`.
+        :return: the per-agent losses ``[N]``.
+        """
+        with th.no_grad():
+            obs = replay_data.observations.to(self._param_dtype())
+            if critic_base is None:
+                base = self.critic.action_layer_base(obs, n_copies=1)
+            else:
+                base = critic_base[: self.critic.n_groups]
+            actions, inputs = self.actor.forward_cached(obs)
+            q, grad_actions = self.critic.actor_objective(base, replay_data.actions.to(obs.dtype), actions)
+            grads = self.actor.parameter_gradients(inputs, actions, grad_actions)
+        for param, grad in zip(self._actor_params, grads, strict=True):
+            param.grad = grad
+        return -q.mean(dim=1)
 
     def train(self, gradient_steps: int, batch_size: int = 256) -> None:
         # Switch to train mode (this affects batch norm / dropout)
@@ -483,15 +511,13 @@ class MADDPG(OffPolicyAlgorithm):
                 q_means.append(q_mean)
                 if update_actor and self.actor_update == "with_critic":
                     # both losses from the same parameters: the actor loss reuses the critics' forward pass,
-                    # and its backward must run before the critic step changes the weights it reads
-                    actor_loss, per_agent_actor = self.actor_loss(replay_data, critic_base)
-                    self._actor_backward(actor_loss)
+                    # and its gradients must be taken before the critic step changes the weights it reads
+                    per_agent_actor = self._actor_gradients(replay_data, critic_base, explicit)
                     self.critic.optimizer.step()
                 else:
                     self.critic.optimizer.step()
                     if update_actor:
-                        actor_loss, per_agent_actor = self.actor_loss(replay_data)
-                        self._actor_backward(actor_loss)
+                        per_agent_actor = self._actor_gradients(replay_data, None, explicit)
                 if update_actor:
                     actor_losses.append(per_agent_actor)
                     self.actor.optimizer.step()

@@ -99,6 +99,59 @@ class MultiAgentActor(nn.Module):
             x = x.tanh_() if k == last else activate(x, self.activation)
         return x.reshape(n, batch, self.act_dim).transpose(0, 1).reshape(batch, n * self.act_dim)
 
+    @property
+    def supports_explicit_gradients(self) -> bool:
+        """Whether :meth:`parameter_gradients` knows the backward pass of this actor's activation."""
+        return type(self.activation) in EXPLICIT_ACTIVATIONS
+
+    def forward_cached(self, obs: th.Tensor) -> tuple[th.Tensor, list[th.Tensor]]:
+        """All agents' actions in the networks' own layout, keeping every layer's input (call under ``no_grad``).
+
+        :param obs: ``[B, N, obs_dim]``.
+        :return: actions ``[M, B', act_dim]`` (``M = N, B' = B`` per agent, or ``M = 1, B' = N * B`` for a shared
+            actor; agent-major either way, so a reshape to ``[N, B, act_dim]`` is agent by agent) and the
+            layers' inputs for :meth:`parameter_gradients`.
+        """
+        batch = obs.shape[0]
+        n = self.n_agents
+        x = obs.transpose(0, 1)
+        if self.id_dim:
+            x = th.cat([x, self.agent_ids[:, None, :].expand(n, batch, n)], dim=-1)
+        if self.share_parameters:
+            x = x.reshape(1, n * batch, x.shape[-1])
+        inputs: list[th.Tensor] = []
+        last = len(self.layers) - 1
+        for k, layer in enumerate(self.layers):
+            inputs.append(x)
+            x = layer(x)
+            x = x.tanh_() if k == last else activate(x, self.activation)
+        return x, inputs
+
+    def parameter_gradients(
+        self, inputs: list[th.Tensor], actions: th.Tensor, grad_actions: th.Tensor
+    ) -> list[th.Tensor]:
+        """Gradients of a loss with respect to every actor parameter, by the chain rule written out.
+
+        :param inputs: the layers' inputs from :meth:`forward_cached`.
+        :param actions: the actions from :meth:`forward_cached` (the ``tanh`` outputs).
+        :param grad_actions: gradient of the loss with respect to them, same layout (``[N, B, act_dim]`` also
+            accepted: it is reshaped).
+        :return: one gradient per parameter, in the order of ``self.parameters()``.
+        """
+        if not self.supports_explicit_gradients:
+            raise ValueError(
+                f"explicit gradients support the activations {EXPLICIT_ACTIVATIONS}, this actor uses "
+                f"{self.activation!r}: use gradients='autograd'"
+            )
+        grad = th.ops.aten.tanh_backward(grad_actions.reshape(actions.shape), actions)
+        per_layer: list[list[th.Tensor]] = []
+        for k in range(len(self.layers) - 1, -1, -1):
+            layer, x = self.layers[k], inputs[k]
+            per_layer.append([weight_gradient(x, grad), grad.sum(dim=1, keepdim=True)])
+            if k > 0:
+                grad = activation_backward(input_gradient(layer.weight, grad), x, self.activation)
+        return [g for grads in reversed(per_layer) for g in grads]
+
     def forward_agent(self, agent_index: int, obs: th.Tensor) -> th.Tensor:
         """Agent ``agent_index``'s action in ``[-1, 1]`` from its own observation only.
 
@@ -351,6 +404,60 @@ class MultiAgentCritic(nn.Module):
                 # x is layer k-1's activation output, all its backward needs
                 grad = activation_backward(input_gradient(layer.weight, grad), x, self.activation)
         return [g for grads in reversed(per_layer) for g in grads]
+
+    def own_action_weight(self) -> th.Tensor:
+        """Rows of the first critic copy's action weight that multiply each agent's *own* action,
+        ``[G, act_dim, out]`` (per agent: its block of the joint action; shared ego-centric or local critics: the
+        first ``act_dim`` rows)."""
+        weight = self.layers[self.action_layer].extra_weight
+        assert weight is not None
+        weight = weight[: self.n_groups]
+        ad = self.act_dim
+        if self.local or self.share_parameters:
+            return weight[:, :ad]
+        n = self.n_agents
+        agents = th.arange(n, device=weight.device)
+        return weight.reshape(n, n, ad, weight.shape[-1])[agents, agents]
+
+    def actor_objective(
+        self, base: th.Tensor, buffer_actions: th.Tensor, own_actions: th.Tensor
+    ) -> tuple[th.Tensor, th.Tensor]:
+        """The actors' objective of equation (6) and its gradient with respect to the actors' actions, explicitly.
+
+        Agent ``i``'s first critic evaluates the buffer's joint action with its own action replaced by
+        ``mu_i(o_i)``. The action enters one layer linearly, so the replacement is a correction of that layer's
+        pre-activation by ``(mu_i - a_i) @ W_own_i`` (:meth:`own_action_weight`) on top of the buffer action's
+        term: no joint action tensor per agent is built. Call under ``no_grad``.
+
+        :param base: the first copy's :meth:`action_layer_base`, ``[G, B', out]``.
+        :param buffer_actions: the replay buffer's joint actions ``[B, N * act_dim]``.
+        :param own_actions: the actors' actions, agent-major (``[N, B, act_dim]`` or any reshape of it).
+        :return: ``Q_i`` ``[N, B]`` and the gradient of ``-sum_i mean_b Q_i`` with respect to ``own_actions``,
+            ``[G, B', act_dim]`` (agent-major, like ``own_actions``).
+        """
+        n, ad = self.n_agents, self.act_dim
+        batch = buffer_actions.shape[0]
+        members = self._members(1)
+        layer = self.layers[self.action_layer]
+        w_own = self.own_action_weight()
+        z = layer.add_extra(base, self._action_inputs(buffer_actions), members=members)
+        own_buffer = buffer_actions.reshape(batch, n, ad).transpose(0, 1).reshape(self.n_groups, -1, ad)
+        z = th.baddbmm(z, own_actions.reshape(own_buffer.shape) - own_buffer, w_own)
+        last = len(self.layers) - 1
+        activations: list[th.Tensor] = []
+        x = z
+        for k in range(self.action_layer, last + 1):
+            if k > self.action_layer:
+                x = self.layers[k].forward_main(x, members=members)
+            if k < last:
+                x = activate(x, self.activation)
+                activations.append(x)
+        q = x
+        grad = th.full_like(q, -1.0 / batch)  # d(-mean_b Q)/dQ
+        for k in range(last, self.action_layer, -1):
+            grad = input_gradient(self.layers[k].weight[: self.n_groups], grad)
+            grad = activation_backward(grad, activations[k - self.action_layer - 1], self.activation)
+        return q.reshape(n, batch), th.bmm(grad, w_own.transpose(1, 2))
 
     def forward(self, obs: th.Tensor, actions: th.Tensor, n_copies: int | None = None) -> th.Tensor:
         """Q-values of every agent's critic(s).
