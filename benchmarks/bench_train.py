@@ -127,7 +127,8 @@ def update_floor_seconds(model: MADDPG, repeats: int = 200) -> dict[str, float]:
 
     with th.no_grad():
         for param in [*critic.parameters(), *actor.parameters()]:
-            param.grad = th.zeros_like(param)
+            # gradient-sized values: zero gradients would decay Adam's moments into denormals (slow arithmetic)
+            param.grad = 1e-3 * th.randn(param.shape, generator=gen)
 
     def adam_steps() -> None:
         critic.optimizer.step()

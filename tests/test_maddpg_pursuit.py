@@ -114,3 +114,27 @@ def test_short_training_beats_the_untrained_capture_rate(tmp_path: Path) -> None
     assert len(rates) == 6
     assert rates.max() >= untrained + 0.40, f"capture rate {untrained:.2f} untrained -> {rates} during training"
     assert rates[-1] >= untrained + 0.15, f"capture rate {untrained:.2f} untrained -> {rates} during training"
+
+
+def test_time_to_capture_is_logged_in_seconds_from_the_envs_episode_seconds() -> None:
+    venv = vec_env(2, max_steps=5)
+    venv.reset()
+    for _ in range(5):
+        _, _, dones, infos = venv.step(np.zeros((2, 3), dtype=np.float32))
+    assert dones.all() and [info["episode_seconds"] for info in infos] == [pytest.approx(0.5)] * 2
+    env = gym.make("PursuitEvasion-v0", max_steps=3, **ENV_KWARGS)
+    env.reset(seed=0)
+    infos = [env.step(np.zeros(3, dtype=np.float32))[-1] for _ in range(3)]
+    assert "episode_seconds" not in infos[0] and infos[-1]["episode_seconds"] == pytest.approx(0.3)
+
+    model = MADDPG("MlpPolicy", vec_env(2), buffer_size=100, seed=0, policy_kwargs=TINY)
+    model._setup_learn(10)
+    captured = {"is_success": True, "episode": {"r": 0.0, "l": 12, "t": 0.0}, "episode_seconds": 1.2}
+    escaped = {"is_success": False, "episode": {"r": 0.0, "l": 50, "t": 0.0}, "episode_seconds": 5.0}
+    model._update_info_buffer([captured, escaped], np.array([True, True]))
+    recorded: dict[str, float] = {}
+    model.logger.record = lambda key, value, exclude=None: recorded.__setitem__(key, value)  # type: ignore[method-assign]
+    model.logger.dump = lambda step=0: None  # type: ignore[method-assign]
+    model.dump_logs()
+    assert recorded["rollout/capture_rate"] == 0.5
+    assert recorded["rollout/time_to_capture"] == 12 and recorded["rollout/time_to_capture_s"] == pytest.approx(1.2)

@@ -21,7 +21,11 @@ from pursuit_evasion.geometry import control_circle, wrap_angle
 from pursuit_evasion.observations import observation_bounds, observe
 from pursuit_evasion.rewards import reward as compute_reward
 
+#: ``info`` key set at the last step of an episode: its simulated duration in seconds (steps times ``dt``).
+EPISODE_SECONDS_KEY = "episode_seconds"
+
 __all__ = [
+    "EPISODE_SECONDS_KEY",
     "PursuitEvasionSimulator",
     "make_simulator",
     "StepResult",
@@ -228,6 +232,10 @@ class PursuitEvasionSimulator:
             truncated=truncated,
             control_circle=np.concatenate([circle[0], circle[1][:, None]], axis=1),
         )
+
+    def elapsed_seconds(self, index: int) -> float:
+        """Simulated time since arena ``index`` was last reset, seconds (steps times ``dt``)."""
+        return float(self.steps[index] * self.config.dt)
 
     def info(self, index: int, rewards: np.ndarray, circle: np.ndarray) -> dict[str, Any]:
         """The Gymnasium ``info`` of one arena after a step."""

@@ -11,7 +11,7 @@ import numpy as np
 from gymnasium import spaces
 
 from pursuit_evasion.config import ArenaConfig
-from pursuit_evasion.core import PursuitEvasionSimulator, check_render_mode, make_simulator
+from pursuit_evasion.core import EPISODE_SECONDS_KEY, PursuitEvasionSimulator, check_render_mode, make_simulator
 from pursuit_evasion.evaders import EvaderFn
 
 __all__ = ["PursuitEvasionEnv", "TrailRecorder", "make_spaces"]
@@ -112,6 +112,8 @@ class PursuitEvasionEnv(gym.Env):
         self._circle = result.control_circle[0]
         self.trails.add(self.simulator.pursuers[0], self.simulator.evader[0])
         info = self.simulator.info(0, result.rewards, result.control_circle)
+        if result.terminated[0] or result.truncated[0]:
+            info[EPISODE_SECONDS_KEY] = self.simulator.elapsed_seconds(0)
         if self.render_mode == "human":
             self.render()
         return (

@@ -13,7 +13,7 @@ import numpy as np
 from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
-from pursuit_evasion.core import check_render_mode, make_simulator
+from pursuit_evasion.core import EPISODE_SECONDS_KEY, check_render_mode, make_simulator
 from pursuit_evasion.env import TrailRecorder, make_spaces
 from pursuit_evasion.evaders import EvaderFn
 
@@ -138,6 +138,7 @@ class PursuitEvasionVecEnv(VecEnv):
             info["pursuer_poses"], info["evader_pose"] = pursuers[i].copy(), evader[i].copy()
             info["control_circle"] = circles[i].copy()
             info["TimeLimit.truncated"] = bool(result.truncated[i] and not result.terminated[i])
+            info[EPISODE_SECONDS_KEY] = self.simulator.elapsed_seconds(i)
             info["terminal_observation"] = observations[i].copy()
             info["episode"] = {
                 "r": float(self._episode_return[i]),

@@ -41,6 +41,10 @@ GRADIENT_MODES: tuple[str, ...] = ("auto", "explicit", "autograd")
 #: ``matmul_precision`` values per device type (torch's ``fp32_precision`` of the oneDNN / cuBLAS backend).
 MATMUL_PRECISIONS: dict[str, tuple[str, ...]] = {"cpu": ("ieee", "bf16", "tf32"), "cuda": ("ieee", "tf32")}
 
+#: ``info`` key from which ``rollout/time_to_capture_s`` is logged, when the env sets it at an episode's end
+#: (the episode's simulated duration in seconds; the pursuit-evasion envs do).
+EPISODE_SECONDS_KEY = "episode_seconds"
+
 #: ``action_noise`` names that build the paper's Ornstein-Uhlenbeck noise (sigma 0.2, theta 0.15, Table 1).
 OU_NOISE_NAMES: tuple[str, ...] = ("ornstein-uhlenbeck", "ou")
 
@@ -238,6 +242,7 @@ class MADDPG(OffPolicyAlgorithm):
         self.torch_threads = torch_threads
         self.maddpg_format_version = MADDPG_FORMAT_VERSION
         self._capture_length_buffer: deque | None = None
+        self._capture_seconds_buffer: deque | None = None
         if self.env is not None:
             multi_agent_dims(self.observation_space, self.action_space)
             self._check_vec_normalize()
@@ -549,6 +554,8 @@ class MADDPG(OffPolicyAlgorithm):
         self._check_vec_normalize()
         if self._capture_length_buffer is None or reset_num_timesteps:
             self._capture_length_buffer = deque(maxlen=self._stats_window_size)
+        if getattr(self, "_capture_seconds_buffer", None) is None or reset_num_timesteps:
+            self._capture_seconds_buffer = deque(maxlen=self._stats_window_size)
         return super()._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
 
     def _update_info_buffer(self, infos: list[dict[str, Any]], dones: np.ndarray | None = None) -> None:
@@ -557,21 +564,29 @@ class MADDPG(OffPolicyAlgorithm):
             return
         if self._capture_length_buffer is None:
             self._capture_length_buffer = deque(maxlen=self._stats_window_size)
+        if getattr(self, "_capture_seconds_buffer", None) is None:
+            self._capture_seconds_buffer = deque(maxlen=self._stats_window_size)
+        assert self._capture_seconds_buffer is not None
         for idx, info in enumerate(infos):
             episode = info.get("episode")
             if dones[idx] and info.get("is_success") and episode is not None:
                 self._capture_length_buffer.append(episode["l"])
+                if EPISODE_SECONDS_KEY in info:
+                    self._capture_seconds_buffer.append(info[EPISODE_SECONDS_KEY])
 
     def dump_logs(self) -> None:
         """
         Write log data: SB3's, plus ``rollout/capture_rate`` (fraction of the last ``stats_window_size``
-        episodes that ended with ``info["is_success"]``) and ``rollout/time_to_capture`` (their mean length in
-        env steps, over the successful ones).
+        episodes that ended with ``info["is_success"]``), ``rollout/time_to_capture`` (their mean length in
+        env steps, over the successful ones) and, when the env reports ``info["episode_seconds"]`` at an
+        episode's end, ``rollout/time_to_capture_s`` (the same in simulated seconds).
         """
         if self.ep_success_buffer:
             self.logger.record("rollout/capture_rate", safe_mean(self.ep_success_buffer))
         if self._capture_length_buffer:
             self.logger.record("rollout/time_to_capture", safe_mean(self._capture_length_buffer))
+        if getattr(self, "_capture_seconds_buffer", None):
+            self.logger.record("rollout/time_to_capture_s", safe_mean(self._capture_seconds_buffer))
         super().dump_logs()
 
     def learn(
