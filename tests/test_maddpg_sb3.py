@@ -255,6 +255,34 @@ def test_save_load_predict_and_continue_learning(tmp_path: Path) -> None:
     np.testing.assert_array_equal(policy.predict(obs, deterministic=True)[0], model.predict(obs)[0])
 
 
+class ConstantController:
+    """A warm-up controller: the same action (in the env's units) for every env."""
+
+    def __init__(self, action: np.ndarray) -> None:
+        self.action = action
+        self.calls = 0
+
+    def predict(self, observation: np.ndarray, deterministic: bool = True) -> tuple[np.ndarray, None]:
+        self.calls += 1
+        return np.tile(self.action, (observation.shape[0], 1)), None
+
+
+def test_warmup_policy_acts_until_learning_starts_and_is_not_saved(tmp_path: Path) -> None:
+    env = MultiAgentNavigationEnv(n_agents=3, action_low=-2.0, action_high=1.0)
+    controller = ConstantController(np.full(6, 0.25))
+    model = tiny_model(env, learning_starts=40, action_noise=None, warmup_policy=controller)
+    model.learn(60)
+    assert controller.calls == 40
+    actions = model.replay_buffer.actions[:60, 0]
+    # 0.25 in [-2, 1] is 0.5 in the buffer's [-1, 1]
+    np.testing.assert_allclose(actions[:40], 0.5, atol=1e-6)
+    assert not np.allclose(actions[40:], 0.5, atol=1e-3)
+    model.save(tmp_path / "m.zip")
+    assert MADDPG.load(tmp_path / "m.zip").warmup_policy is None
+    with pytest.raises(ValueError, match="warmup_policy must be None or have a predict"):
+        tiny_model(env, warmup_policy="encircle")
+
+
 def test_update_options_survive_save_load(tmp_path: Path) -> None:
     model = tiny_model(nav_env(), gradients="autograd", matmul_precision="bf16", actor_update="with_critic")
     model.save(tmp_path / "m.zip")

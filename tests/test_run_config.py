@@ -120,6 +120,9 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
         ("PursuitEvasion-v0", {"env_kwargs": {"evader_training_scale": 1.5}}, r"evader_training_scale must be in"),
         ("PursuitEvasion-Encircle-C1-v0", {"env_kwargs": {"condition": 2}}, r"contradicts the env id"),
         ("PursuitEvasion-v0", {"env_kwargs": [1, 2]}, r"env_kwargs must be a mapping"),
+        ("PursuitEvasion-v0", {"warmup_policy": "random"}, r"warmup_policy must be null or a scripted controller"),
+        ("PursuitEvasion-v0", {"matmul_precision": "fp8"}, r"matmul_precision must be null, 'ieee', 'bf16'"),
+        ("PursuitEvasion-v0", {"gradients": "manual"}, r"gradients must be 'auto', 'explicit' or 'autograd'"),
     ],
 )
 def test_bad_entries_name_the_key_and_the_accepted_values(env_id, change, message):
@@ -167,3 +170,22 @@ def test_overrides_are_validated_too(tmp_path):
         load_run_config(path, overrides={"n_envs": -2})
     resolved = load_run_config(path, overrides={"n_timesteps": 77})
     assert yaml.safe_load(resolved.to_yaml()) == {"PursuitEvasion-Encircle-C1-v0": {**BASE, "n_timesteps": 77}}
+
+
+def test_warmup_policy_names_become_scripted_controllers_in_the_training_layer(tmp_path):
+    from sb3_maddpg import MADDPG
+    from sb3_maddpg.common.policies import ScriptedPursuerPolicy
+    from sb3_maddpg.common.training import attach_warmup_policy, make_train_env
+
+    path = tmp_path / "c.yml"
+    entry = {**BASE, "warmup_policy": "encircle", "learning_starts": 30, "buffer_size": 100}
+    path.write_text(yaml.safe_dump({"PursuitEvasion-Encircle-C3-v0": entry}))
+    run_config = load_run_config(path)
+    policy, kwargs = build_model_kwargs(run_config.hyperparams, 3)
+    assert "warmup_policy" not in kwargs
+    model = MADDPG(policy, make_train_env(run_config, 0), **kwargs)
+    attach_warmup_policy(model, run_config)
+    assert isinstance(model.warmup_policy, ScriptedPursuerPolicy) and model.warmup_policy.name == "encircle"
+    assert model.warmup_policy.config.evader_speed == 12.5  # condition 3's scenario
+    with pytest.raises(ConfigError, match="warmup_policy names are resolved by `sb3-maddpg train` only"):
+        validate_entry("PursuitEvasion-v0", {**BASE, "warmup_policy": "encircle"}, for_zoo=True)

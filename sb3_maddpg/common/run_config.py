@@ -160,6 +160,10 @@ ALGORITHM_KEY_SPECS: dict[str, tuple[str, Callable[[Any], bool]]] = {
     "target_policy_noise": _number_in(0.0),
     "target_noise_clip": _number_in(0.0),
     "torch_threads": ("an int >= 1 or null", lambda v: v is None or (_is_int(v) and v >= 1)),
+    "warmup_policy": (
+        "null or a scripted controller name, 'pure_pursuit' or 'encircle'",
+        lambda v: v in (None, "pure_pursuit", "encircle"),
+    ),
     "gradients": ("'auto', 'explicit' or 'autograd'", lambda v: v in ("auto", "explicit", "autograd")),
     "matmul_precision": ("null, 'ieee', 'bf16' or 'tf32'", lambda v: v in (None, "ieee", "bf16", "tf32")),
     "stats_window_size": _int_at_least(1),
@@ -357,6 +361,11 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
             "" if for_zoo or not set(unknown) & set(ZOO_ONLY_KEYS) else " (zoo wrappers: use python -m sb3_maddpg.zoo)"
         )
         raise ConfigError(f"{where}: unknown key(s) {unknown}{hint}; accepted: {accepted}")
+    if for_zoo and entry.get("warmup_policy") is not None:
+        raise ConfigError(
+            f"{where}: warmup_policy names are resolved by `sb3-maddpg train` only; the zoo passes values to "
+            f"MADDPG unchanged (remove it, or train with sb3-maddpg train)"
+        )
     if "n_timesteps" not in entry:
         raise ConfigError(f"{where}: n_timesteps is required (an int >= 1)")
     n_timesteps = entry["n_timesteps"]
@@ -519,7 +528,8 @@ def build_model_kwargs(hyperparams: Mapping[str, Any], n_actions: int) -> tuple[
     """
     from stable_baselines3.common.utils import ConstantSchedule, LinearSchedule
 
-    kwargs = {k: copy.deepcopy(v) for k, v in hyperparams.items() if k not in TRAIN_ZOO_KEYS}
+    # warmup_policy names become controllers in the training layer, which knows the scenario
+    kwargs = {k: copy.deepcopy(v) for k, v in hyperparams.items() if k not in (*TRAIN_ZOO_KEYS, "warmup_policy")}
     policy = hyperparams.get("policy", "MlpPolicy")
     if "." in policy:
         module_name, _, class_name = policy.rpartition(".")

@@ -215,6 +215,17 @@ def eval_scenario(run_config: RunConfig) -> tuple[ArenaConfig, str, str]:
     return make_config(condition, **kwargs), reward, evader
 
 
+def attach_warmup_policy(model: Any, run_config: RunConfig) -> None:
+    """Give ``model`` the entry's ``warmup_policy`` (a scripted controller name) as a controller steering in the
+    training scenario; it acts for the first ``learning_starts`` steps (also after a resume during them)."""
+    from sb3_maddpg.common.policies import ScriptedPursuerPolicy
+
+    name = run_config.hyperparams.get("warmup_policy")
+    if name is not None:
+        config, _, _ = eval_scenario(run_config)  # the pursuers' side of the scenario (turn rate, dt, radius)
+        model.warmup_policy = ScriptedPursuerPolicy(name, config)
+
+
 def make_train_env(run_config: RunConfig, seed: int) -> Any:
     """The training VecEnv: ``PursuitEvasionVecEnv`` (``n_envs`` arenas in one batched simulator; arena i
     seeded ``seed + i``), wrapped in ``VecNormalize`` when the entry normalises."""
@@ -629,6 +640,7 @@ def start_training(options: TrainOptions) -> TrainResult:
         tensorboard_log=str(run_dir / "tensorboard"),
         **kwargs,
     )
+    attach_warmup_policy(model, run_config)
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yml").write_text(run_config.to_yaml())
     _write_run_json(run_dir, run)
@@ -686,6 +698,7 @@ def resume_training(
     model = MADDPG.load(checkpoint.model, env=env, device=run.get("device", "auto"), **kwargs)
     model.load_replay_buffer(checkpoint.replay_buffer)
     model.set_random_seed(session_seed)
+    attach_warmup_policy(model, run_config)
     run["sessions"].append(
         {
             "started": dt.datetime.now().isoformat(timespec="seconds"),

@@ -76,7 +76,7 @@ class MADDPG(OffPolicyAlgorithm):
         schedule; ``None`` uses ``learning_rate``
     :param buffer_size: size of the replay buffer (Table 1: 1e6)
     :param learning_starts: how many steps of the model to collect transitions for before learning starts
-        (uniform random actions until then)
+        (uniform random actions until then, or ``warmup_policy``'s)
     :param batch_size: Minibatch size for each gradient update (Table 1: 256)
     :param tau: the soft update coefficient ("Polyak update", between 0 and 1; Table 1: 0.001)
     :param gamma: the discount factor (Table 1: 0.99)
@@ -92,6 +92,11 @@ class MADDPG(OffPolicyAlgorithm):
     :param replay_buffer_class: Replay buffer class to use; must be a ``MultiAgentReplayBuffer`` (the
         default when ``None``), which stores the per-agent rewards.
     :param replay_buffer_kwargs: Keyword arguments to pass to the replay buffer on creation.
+    :param warmup_policy: what acts during the first ``learning_starts`` steps instead of uniform random
+        actions: ``None`` (SB3's uniform random actions) or any object with SB3's
+        ``predict(observation, deterministic=...)`` returning actions in the env's units for a batch of
+        (unnormalised) observations, e.g. a scripted controller that fills the replay buffer with
+        demonstrations; the exploration noise is added to its actions. Not saved with the model.
     :param optimize_memory_usage: Enable a memory efficient variant of the replay buffer
         at a cost of more complexity.
         See https://github.com/DLR-RM/stable-baselines3/issues/37#issuecomment-637501195
@@ -155,6 +160,7 @@ class MADDPG(OffPolicyAlgorithm):
         action_noise: ActionNoise | str | None = "ornstein-uhlenbeck",
         replay_buffer_class: type[ReplayBuffer] | None = None,
         replay_buffer_kwargs: dict[str, Any] | None = None,
+        warmup_policy: Any = None,
         optimize_memory_usage: bool = False,
         target_update_interval: int = 100,
         policy_delay: int = 1,
@@ -196,6 +202,11 @@ class MADDPG(OffPolicyAlgorithm):
         all_precisions = sorted({p for values in MATMUL_PRECISIONS.values() for p in values})
         if matmul_precision is not None and matmul_precision not in all_precisions:
             raise ValueError(f"matmul_precision must be None or one of {all_precisions}, got {matmul_precision!r}")
+        if warmup_policy is not None and not callable(getattr(warmup_policy, "predict", None)):
+            raise ValueError(
+                f"warmup_policy must be None or have a predict(observation, deterministic=...) method, "
+                f"got {warmup_policy!r}"
+            )
         if replay_buffer_class is not None and not (
             isinstance(replay_buffer_class, type) and issubclass(replay_buffer_class, MultiAgentReplayBuffer)
         ):
@@ -237,6 +248,7 @@ class MADDPG(OffPolicyAlgorithm):
         self.target_policy_noise = target_policy_noise
         self.target_noise_clip = target_noise_clip
         self.actor_update = actor_update
+        self.warmup_policy = warmup_policy
         self.gradients = gradients
         self.matmul_precision = matmul_precision
         self.torch_threads = torch_threads
@@ -607,9 +619,26 @@ class MADDPG(OffPolicyAlgorithm):
             progress_bar=progress_bar,
         )
 
+    def _sample_action(
+        self, learning_starts: int, action_noise: ActionNoise | None = None, n_envs: int = 1
+    ) -> tuple[np.ndarray, np.ndarray]:
+        warmup = getattr(self, "warmup_policy", None)
+        if warmup is None or self.num_timesteps >= learning_starts:
+            return super()._sample_action(learning_starts, action_noise, n_envs)
+        # the warm-up controller sees the raw observations (VecNormalize keeps them aside)
+        raw = self._last_original_obs if self._vec_normalize_env is not None else self._last_obs
+        assert raw is not None and isinstance(self.action_space, spaces.Box)
+        unscaled, _ = warmup.predict(raw, deterministic=True)
+        unscaled = np.asarray(unscaled, dtype=np.float64).reshape(n_envs, -1)
+        scaled = np.clip(self.policy.scale_action(unscaled), -1.0, 1.0)
+        if action_noise is not None:
+            scaled = np.clip(scaled + action_noise(), -1.0, 1.0)
+        return self.policy.unscale_action(scaled), scaled
+
     def _excluded_save_params(self) -> list[str]:
         return [
             *super()._excluded_save_params(),
+            "warmup_policy",
             "actor",
             "critic",
             "actor_target",
