@@ -86,18 +86,9 @@ class MultiAgentActor(nn.Module):
         :param obs: ``[B, N, obs_dim]``.
         :return: ``[B, N * act_dim]`` (agent ``i``'s action in columns ``i * act_dim:(i + 1) * act_dim``).
         """
-        batch = obs.shape[0]
-        n = self.n_agents
-        x = obs.transpose(0, 1)
-        if self.id_dim:
-            x = th.cat([x, self.agent_ids[:, None, :].expand(n, batch, n)], dim=-1)
-        if self.share_parameters:
-            x = x.reshape(1, n * batch, x.shape[-1])
-        last = len(self.layers) - 1
-        for k, layer in enumerate(self.layers):
-            x = layer(x)
-            x = x.tanh_() if k == last else activate(x, self.activation)
-        return x.reshape(n, batch, self.act_dim).transpose(0, 1).reshape(batch, n * self.act_dim)
+        batch, n = obs.shape[0], self.n_agents
+        actions, _ = self.forward_cached(obs)
+        return actions.reshape(n, batch, self.act_dim).transpose(0, 1).reshape(batch, n * self.act_dim)
 
     @property
     def supports_explicit_gradients(self) -> bool:
@@ -105,7 +96,8 @@ class MultiAgentActor(nn.Module):
         return type(self.activation) in EXPLICIT_ACTIVATIONS
 
     def forward_cached(self, obs: th.Tensor) -> tuple[th.Tensor, list[th.Tensor]]:
-        """All agents' actions in the networks' own layout, keeping every layer's input (call under ``no_grad``).
+        """All agents' actions in the networks' own layout, keeping every layer's input (for
+        :meth:`parameter_gradients`, under ``no_grad``; :meth:`forward` reshapes the actions).
 
         :param obs: ``[B, N, obs_dim]``.
         :return: actions ``[M, B', act_dim]`` (``M = N, B' = B`` per agent, or ``M = 1, B' = N * B`` for a shared
