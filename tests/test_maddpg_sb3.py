@@ -255,6 +255,21 @@ def test_save_load_predict_and_continue_learning(tmp_path: Path) -> None:
     np.testing.assert_array_equal(policy.predict(obs, deterministic=True)[0], model.predict(obs)[0])
 
 
+def test_flush_denormal_is_set_at_setup_unless_disabled() -> None:
+    # 2**-149, the smallest float32 denormal, from its bit pattern (a conversion would itself be flushed)
+    denormal = th.tensor([1], dtype=th.int32).view(th.float32)
+    try:
+        th.set_flush_denormal(False)
+        tiny_model(nav_env(), flush_denormal=None)
+        assert (denormal * 1.0).item() != 0.0  # left alone
+        tiny_model(nav_env())
+        assert (denormal * 1.0).item() == 0.0  # flushed: denormal inputs read as zero
+    finally:
+        th.set_flush_denormal(True)
+    with pytest.raises(ValueError, match="flush_denormal must be True, False or None, got 1"):
+        tiny_model(nav_env(), flush_denormal=1)
+
+
 class ConstantController:
     """A warm-up controller: the same action (in the env's units) for every env."""
 

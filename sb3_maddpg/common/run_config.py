@@ -164,6 +164,7 @@ ALGORITHM_KEY_SPECS: dict[str, tuple[str, Callable[[Any], bool]]] = {
         "null or a scripted controller name, 'pure_pursuit' or 'encircle'",
         lambda v: v in (None, "pure_pursuit", "encircle"),
     ),
+    "flush_denormal": ("true, false or null", lambda v: v is None or isinstance(v, bool)),
     "gradients": ("'auto', 'explicit' or 'autograd'", lambda v: v in ("auto", "explicit", "autograd")),
     "matmul_precision": ("null, 'ieee', 'bf16' or 'tf32'", lambda v: v in (None, "ieee", "bf16", "tf32")),
     "stats_window_size": _int_at_least(1),

@@ -123,6 +123,11 @@ class MADDPG(OffPolicyAlgorithm):
     :param torch_threads: number of intra-op threads torch uses, set with ``th.set_num_threads`` when the
         model is set up (1 by default: these networks are small, a second thread gained <= 10% on a 2-core
         machine and collapsed under load); ``None`` leaves torch's setting alone
+    :param flush_denormal: ``True`` (default) calls ``th.set_flush_denormal(True)`` when the model is set up (like
+        ``torch_threads``, a process-wide setting of the calling thread): float32 values below 1.2e-38 become 0.
+        Adam's moments of weights that get zero gradients (dead ReLU units) decay into that range and x86
+        arithmetic on such denormal numbers is ~100x slower: after ~1,600 updates ~15% of the critics'
+        moments were denormal and their Adam step took 2-4x longer. ``False`` or ``None`` leaves torch alone.
     :param stats_window_size: Window size for the rollout logging, specifying the number of episodes to average
         the reported success rate (capture rate), mean episode length, and mean reward over
     :param tensorboard_log: the log location for tensorboard (if None, no logging)
@@ -170,6 +175,7 @@ class MADDPG(OffPolicyAlgorithm):
         gradients: str = "auto",
         matmul_precision: str | None = None,
         torch_threads: int | None = 1,
+        flush_denormal: bool | None = True,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -195,6 +201,8 @@ class MADDPG(OffPolicyAlgorithm):
         _check_number("target_noise_clip", target_noise_clip, 0.0)
         if torch_threads is not None:
             _check_number("torch_threads", torch_threads, 1, integer=True)
+        if flush_denormal is not None and not isinstance(flush_denormal, bool):
+            raise ValueError(f"flush_denormal must be True, False or None, got {flush_denormal!r}")
         if actor_update not in ACTOR_UPDATES:
             raise ValueError(f"actor_update must be one of {ACTOR_UPDATES}, got {actor_update!r}")
         if gradients not in GRADIENT_MODES:
@@ -252,6 +260,7 @@ class MADDPG(OffPolicyAlgorithm):
         self.gradients = gradients
         self.matmul_precision = matmul_precision
         self.torch_threads = torch_threads
+        self.flush_denormal = flush_denormal
         self.maddpg_format_version = MADDPG_FORMAT_VERSION
         self._capture_length_buffer: deque | None = None
         self._capture_seconds_buffer: deque | None = None
@@ -284,6 +293,8 @@ class MADDPG(OffPolicyAlgorithm):
         )
         if self.torch_threads is not None:
             th.set_num_threads(self.torch_threads)
+        if getattr(self, "flush_denormal", True):
+            th.set_flush_denormal(True)
         if self.replay_buffer_class is None:
             self.replay_buffer_class = MultiAgentReplayBuffer
         if isinstance(self.action_noise, str):
