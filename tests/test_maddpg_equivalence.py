@@ -247,6 +247,27 @@ def test_explicit_actor_gradients_match_loop(name: str) -> None:
             assert_close(p.grad, g_ref)
 
 
+@pytest.mark.parametrize("name", ["maddpg", "shared", "local_critics", "matd3"])
+def test_action_l2_penalty_in_both_gradient_paths(name: str) -> None:
+    """``action_l2`` adds ``action_l2 * mean(mu_i^2)`` to agent i's loss; explicit and autograd agree."""
+    model = make_model(CONFIGS[name], action_l2=0.5)
+    data = random_batch(seed=7)
+    params = list(model.policy.actor.parameters())
+    total, per_agent = model.actor_loss(data)
+    loop = LoopReference(model)
+    own = th.stack([loop.actor(model.policy.actor, i, data.observations[:, i]) for i in range(N_AGENTS)])
+    expected = loop.actor_losses(data) + 0.5 * own.square().mean(dim=(1, 2))
+    assert_close(per_agent, expected)
+    reference_grads = grads(expected.sum(), params)
+    for g_autograd, g_ref in zip(grads(total, params), reference_grads, strict=True):
+        assert_close(g_autograd, g_ref)
+    assert_close(model.set_actor_gradients(data), expected)
+    for p, g_ref in zip(params, reference_grads, strict=True):
+        assert_close(p.grad, g_ref)
+    with pytest.raises(ValueError, match="action_l2 must be a number >= 0.0, got -1"):
+        make_model({}, action_l2=-1)
+
+
 def test_explicit_gradients_need_a_known_activation() -> None:
     env = MultiAgentNavigationEnv(n_agents=N_AGENTS)
     kwargs = {"policy_kwargs": {"net_arch": [8], "activation_fn": th.nn.ELU}, "buffer_size": 10}

@@ -159,6 +159,7 @@ ALGORITHM_KEY_SPECS: dict[str, tuple[str, Callable[[Any], bool]]] = {
     "policy_delay": _int_at_least(1),
     "target_policy_noise": _number_in(0.0),
     "target_noise_clip": _number_in(0.0),
+    "action_l2": _number_in(0.0),
     "torch_threads": ("an int >= 1 or null", lambda v: v is None or (_is_int(v) and v >= 1)),
     "warmup_policy": (
         "null or a scripted controller name, 'pure_pursuit' or 'encircle'",

@@ -106,6 +106,9 @@ class MADDPG(OffPolicyAlgorithm):
     :param target_policy_noise: standard deviation of the Gaussian noise added to the target actions
         (target policy smoothing; 0: MADDPG; MATD3: 0.2)
     :param target_noise_clip: limit for the absolute value of the target policy smoothing noise
+    :param action_l2: weight of an L2 penalty on each actor's own (scaled, ``[-1, 1]``) actions in its loss,
+        ``action_l2 * mean(mu_i(o_i)^2)``, as ``action_l2`` of OpenAI Baselines' DDPG+HER: it keeps the actions off
+        the ``tanh`` saturation where the actor's gradient vanishes (0: the paper's MADDPG)
     :param actor_update: ``"after_critic"`` (default, the paper's and TF-Agents' order: the actor loss uses the
         critics just updated on the same batch) or ``"with_critic"`` (both losses from the same parameters;
         the actor loss reuses the critics' forward pass up to the action layer, ~10% more updates/s; updates
@@ -172,6 +175,7 @@ class MADDPG(OffPolicyAlgorithm):
         target_policy_noise: float = 0.0,
         target_noise_clip: float = 0.5,
         actor_update: str = "after_critic",
+        action_l2: float = 0.0,
         gradients: str = "auto",
         matmul_precision: str | None = None,
         torch_threads: int | None = 1,
@@ -199,6 +203,7 @@ class MADDPG(OffPolicyAlgorithm):
         _check_number("policy_delay", policy_delay, 1, integer=True)
         _check_number("target_policy_noise", target_policy_noise, 0.0)
         _check_number("target_noise_clip", target_noise_clip, 0.0)
+        _check_number("action_l2", action_l2, 0.0)
         if torch_threads is not None:
             _check_number("torch_threads", torch_threads, 1, integer=True)
         if flush_denormal is not None and not isinstance(flush_denormal, bool):
@@ -256,6 +261,7 @@ class MADDPG(OffPolicyAlgorithm):
         self.target_policy_noise = target_policy_noise
         self.target_noise_clip = target_noise_clip
         self.actor_update = actor_update
+        self.action_l2 = float(action_l2)
         self.warmup_policy = warmup_policy
         self.gradients = gradients
         self.matmul_precision = matmul_precision
@@ -483,6 +489,10 @@ class MADDPG(OffPolicyAlgorithm):
             base = critic_base[: self.critic.n_groups].detach()
         q = self.critic.forward_from_base(base, joint, n_copies=1, detach=True)[0]
         per_agent = -q.mean(dim=1)
+        if self.action_l2 > 0:
+            batch = obs.shape[0]
+            own = joint.reshape(self.n_agents, batch, self.n_agents, self.agent_act_dim).diagonal(dim1=0, dim2=2)
+            per_agent = per_agent + self.action_l2 * own.square().mean(dim=(0, 1))
         return per_agent.sum(), per_agent.detach()
 
     def _actor_gradients(
@@ -512,10 +522,18 @@ class MADDPG(OffPolicyAlgorithm):
                 base = critic_base[: self.critic.n_groups]
             actions, inputs = self.actor.forward_cached(obs)
             q, grad_actions = self.critic.actor_objective(base, replay_data.actions.to(obs.dtype), actions)
+            per_agent = -q.mean(dim=1)
+            if self.action_l2 > 0:
+                batch = obs.shape[0]
+                own = actions.reshape(self.n_agents, batch, self.agent_act_dim)
+                per_agent += self.action_l2 * own.square().mean(dim=(1, 2))
+                # d/da of action_l2 * mean_{b,d} a^2, per agent
+                scale = 2.0 * self.action_l2 / own[0].numel()
+                grad_actions = grad_actions + scale * actions.reshape(grad_actions.shape)
             grads = self.actor.parameter_gradients(inputs, actions, grad_actions)
         for param, grad in zip(self._actor_params, grads, strict=True):
             param.grad = grad
-        return -q.mean(dim=1)
+        return per_agent
 
     def train(self, gradient_steps: int, batch_size: int = 256) -> None:
         # Switch to train mode (this affects batch norm / dropout)
