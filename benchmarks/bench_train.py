@@ -11,7 +11,8 @@ the best round of each is reported (the least disturbed one), with the median be
     python benchmarks/bench_train.py --steps 3200 --rounds 5 --markdown
 
 Also prints the update cost alone (``model.train`` on a filled buffer, no env), which separates the
-algorithm from the simulator.
+algorithm from the simulator, and the floor of MADDPG's update (its matmuls, Adam steps and one sample with
+nothing else, :func:`update_floor_seconds`) with the env-steps/s it would allow at most.
 """
 
 from __future__ import annotations
