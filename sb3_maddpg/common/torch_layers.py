@@ -7,6 +7,7 @@ weights as ``[M, in, out]`` tensors runs all of them with one batched matmul (``
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import torch as th
 from torch import nn
@@ -211,3 +212,36 @@ def input_gradient(weight: th.Tensor, grad_output: th.Tensor) -> th.Tensor:
         # one output unit: an outer product, cheaper as a broadcast multiply than as a matmul
         return grad_output * weight.transpose(1, 2)
     return th.bmm(grad_output, weight.transpose(1, 2))
+
+
+def stack_gradients(
+    layers: Sequence[BatchedLinear],
+    inputs: Sequence[th.Tensor],
+    grad_output: th.Tensor,
+    activation: nn.Module,
+    extra_input: th.Tensor | None = None,
+) -> list[th.Tensor]:
+    """Gradients of every parameter of a stack of ``BatchedLinear`` layers with ``activation`` between them, by
+    the chain rule written out (what autograd computes, without its graph).
+
+    :param layers: the layers, first to last.
+    :param inputs: each layer's input from the forward pass (layer ``k > 0``: layer ``k - 1``'s activation output,
+        all its backward needs).
+    :param grad_output: gradient with respect to the last layer's output (before any output squashing).
+    :param activation: the activation between the layers (see ``EXPLICIT_ACTIVATIONS``).
+    :param extra_input: the second input of the layer that has one (a critic's action), if any.
+    :return: one gradient per parameter, in the order of the layers' ``parameters()``.
+    """
+    grad = grad_output
+    per_layer: list[list[th.Tensor]] = []
+    for k in range(len(layers) - 1, -1, -1):
+        layer, x = layers[k], inputs[k]
+        grads = [weight_gradient(x, grad), grad.sum(dim=1, keepdim=True)]
+        if layer.extra_weight is not None:
+            if extra_input is None:
+                raise ValueError(f"layer {k} takes a second input; stack_gradients needs it as extra_input")
+            grads.append(weight_gradient(extra_input, grad))
+        per_layer.append(grads)
+        if k > 0:
+            grad = activation_backward(input_gradient(layer.weight, grad), x, activation)
+    return [g for grads in reversed(per_layer) for g in grads]

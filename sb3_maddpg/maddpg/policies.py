@@ -22,7 +22,7 @@ from sb3_maddpg.common.torch_layers import (
     activate,
     activation_backward,
     input_gradient,
-    weight_gradient,
+    stack_gradients,
 )
 from sb3_maddpg.common.utils import multi_agent_dims
 
@@ -136,13 +136,7 @@ class MultiAgentActor(nn.Module):
                 f"{self.activation!r}: use gradients='autograd'"
             )
         grad = th.ops.aten.tanh_backward(grad_actions.reshape(actions.shape), actions)
-        per_layer: list[list[th.Tensor]] = []
-        for k in range(len(self.layers) - 1, -1, -1):
-            layer, x = self.layers[k], inputs[k]
-            per_layer.append([weight_gradient(x, grad), grad.sum(dim=1, keepdim=True)])
-            if k > 0:
-                grad = activation_backward(input_gradient(layer.weight, grad), x, self.activation)
-        return [g for grads in reversed(per_layer) for g in grads]
+        return stack_gradients(list(self.layers), inputs, grad, self.activation)
 
     def forward_agent(self, agent_index: int, obs: th.Tensor) -> th.Tensor:
         """Agent ``agent_index``'s action in ``[-1, 1]`` from its own observation only.
@@ -372,8 +366,8 @@ class MultiAgentCritic(nn.Module):
     def parameter_gradients(self, cache: CriticForwardCache, grad_q: th.Tensor) -> list[th.Tensor]:
         """Gradients of a loss with respect to every critic parameter, by the chain rule written out.
 
-        Equal to what autograd computes for the same forward pass (tested), with none of its bookkeeping:
-        this is the largest part of an update, and the per-op overhead of autograd was about a third of it.
+        Equal to what autograd computes for the same forward pass (tested), without its graph bookkeeping
+        (worth ~7-9% of an update here, docs/benchmarks.md).
 
         :param cache: from :meth:`forward_cached`.
         :param grad_q: gradient of the loss with respect to the Q-values, ``[n_critics, N, B]``.
@@ -385,17 +379,7 @@ class MultiAgentCritic(nn.Module):
                 f"{self.activation!r}: use gradients='autograd'"
             )
         grad = grad_q.reshape(self.n_members, -1, 1)
-        per_layer: list[list[th.Tensor]] = []
-        for k in range(len(self.layers) - 1, -1, -1):
-            layer, x = self.layers[k], cache.inputs[k]
-            grads = [weight_gradient(x, grad), grad.sum(dim=1, keepdim=True)]
-            if layer.extra_weight is not None:
-                grads.append(weight_gradient(cache.actions, grad))
-            per_layer.append(grads)
-            if k > 0:
-                # x is layer k-1's activation output, all its backward needs
-                grad = activation_backward(input_gradient(layer.weight, grad), x, self.activation)
-        return [g for grads in reversed(per_layer) for g in grads]
+        return stack_gradients(list(self.layers), cache.inputs, grad, self.activation, extra_input=cache.actions)
 
     def own_action_weight(self) -> th.Tensor:
         """Rows of the first critic copy's action weight that multiply each agent's *own* action,
