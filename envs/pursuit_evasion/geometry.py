@@ -231,8 +231,8 @@ class CellEdges(NamedTuple):
 
 class _Edges(NamedTuple):
     """Hot-path edge arrays ``[B, L]`` (an absent edge's coordinates are meaningless), the centre used, and
-    the rows bounded by the arena with their own (wider) edge arrays ``(start_x, start_y, end_x, end_y,
-    present)``, which replace those rows."""
+    the rows computed another way, each group as ``(rows, (start_x, start_y, end_x, end_y, present))`` with its
+    own (wider) edge arrays, which replace those rows."""
 
     start_x: np.ndarray
     start_y: np.ndarray
@@ -240,8 +240,33 @@ class _Edges(NamedTuple):
     end_y: np.ndarray
     present: np.ndarray
     centre: np.ndarray
-    bounded_rows: np.ndarray
-    bounded: tuple[np.ndarray, ...]
+    overrides: list[tuple[np.ndarray, tuple[np.ndarray, ...]]]
+
+
+#: Sites closer than this (metres) are one site. Two pursuers this close (or a pursuer this close to a boundary
+#: site or to the evader) would put the same bisector, and so the same edge, into the cell twice; merging them
+#: moves the cell's vertices by at most about this distance. Far below the simulator's 1e-6 m accuracy target and
+#: far above the rounding of bisectors computed from coordinates of ~70 m.
+COINCIDENT_SITES_M = 1e-7
+
+
+def _redundant_pursuers(
+    centre: np.ndarray, pursuers: np.ndarray, arena_radius: float, n_boundary_points: int
+) -> np.ndarray:
+    """``[B, N]``: pursuer j coincides (within :data:`COINCIDENT_SITES_M`) with an earlier pursuer, with the
+    nearest boundary site or with the evader, so it adds no half-plane of its own."""
+    tol2 = COINCIDENT_SITES_M**2
+    dx = pursuers[:, :, None, 0] - pursuers[:, None, :, 0]
+    dy = pursuers[:, :, None, 1] - pursuers[:, None, :, 1]
+    earlier = np.tril(dx * dx + dy * dy <= tol2, k=-1).any(axis=2)  # [b, j]: some i < j at the same point
+    to_evader_x, to_evader_y = pursuers[..., 0] - centre[:, None, 0], pursuers[..., 1] - centre[:, None, 1]
+    on_evader = to_evader_x**2 + to_evader_y**2 <= tol2
+    sector = 2.0 * np.pi / n_boundary_points
+    nearest = np.round(np.arctan2(pursuers[..., 1], pursuers[..., 0]) / sector) * sector
+    site_dx = pursuers[..., 0] - arena_radius * np.cos(nearest)
+    site_dy = pursuers[..., 1] - arena_radius * np.sin(nearest)
+    on_site = site_dx**2 + site_dy**2 <= tol2
+    return earlier | on_evader | on_site
 
 
 def _cell_edges(
@@ -263,20 +288,32 @@ def _cell_edges(
     # A tracked robot (deploy) may report an evader slightly outside the arena: project it in radially first.
     norm = np.hypot(centre[:, 0], centre[:, 1])
     centre = centre * np.minimum(1.0, arena_radius / np.maximum(norm, 1e-300))[:, None]
+    # Coincident sites are one site (see COINCIDENT_SITES_M): a redundant pursuer's half-plane becomes 0 . q <= 1.
+    redundant = _redundant_pursuers(centre, pursuers, arena_radius, n_boundary_points)
+    # An evader between an outer chord of the boundary sites' polygon and the arc (within R (1 - cos(pi / K)) of
+    # the wall) has a cell that the closed form below does not describe: its rows are solved in general form
+    # (_general_rows) and the hot path runs on a point just inside the chord, only to stay finite.
     chord_index = np.floor(np.arctan2(centre[:, 1], centre[:, 0]) / (2 * half_sector)).astype(np.intp)
     chord_normal = mid[chord_index % n_boundary_points]
-    excess = np.einsum("bk,bk->b", centre, chord_normal) - chord * (1.0 - 1e-9)
+    excess = centre[:, 0] * chord_normal[:, 0] + centre[:, 1] * chord_normal[:, 1] - chord * (1.0 - 1e-9)
+    beyond_chord = excess > 0.0
+    true_centre = centre
     centre = centre - np.maximum(excess, 0.0)[:, None] * chord_normal
 
+    # Products are written out elementwise, never as matmuls or einsums: BLAS kernels pick their blocking (and
+    # so their rounding) by the batch size, and an arena's trajectory must not depend on how many are stepped
+    # together.
     # 1. Corners of the boundary-site cell, s_k along m_k (absolute coordinates).
-    centre_norm2 = np.einsum("bk,bk->b", centre, centre)
-    corner_scale = (radius2 - centre_norm2)[:, None] / (2.0 * (chord - centre @ mid.T))  # [B, K]
+    centre_norm2 = centre[:, 0] ** 2 + centre[:, 1] ** 2
+    centre_along_mid = centre[:, 0, None] * mid[:, 0] + centre[:, 1, None] * mid[:, 1]  # [B, K]
+    corner_scale = (radius2 - centre_norm2)[:, None] / (2.0 * (chord - centre_along_mid))  # [B, K]
     corner_x, corner_y = corner_scale * mid[:, 0], corner_scale * mid[:, 1]  # corner k: edges k and k+1 meet
 
     # 2. Pursuer bisectors n . q <= C (absolute): n = p - e, C = (|p|^2 - |e|^2) / 2, evaluated at the corners.
-    normal = pursuers - centre[:, None, :]
-    offset = 0.5 * (np.einsum("bnk,bnk->bn", pursuers, pursuers) - centre_norm2[:, None])
-    value = corner_scale[:, None, :] * (normal @ mid.T) - offset[..., None]  # [B, N, K]
+    normal = np.where(redundant[..., None], 0.0, pursuers - centre[:, None, :])
+    offset = np.where(redundant, 1.0, 0.5 * (pursuers[..., 0] ** 2 + pursuers[..., 1] ** 2 - centre_norm2[:, None]))
+    normal_along_mid = normal[..., 0, None] * mid[:, 0] + normal[..., 1, None] * mid[:, 1]  # [B, N, K]
+    value = corner_scale[:, None, :] * normal_along_mid - offset[..., None]  # [B, N, K]
     value_prev = np.roll(value, 1, axis=2)  # at corner k-1, the start of edge k
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = value_prev / (value_prev - value)  # where edge k crosses the bisector
@@ -299,12 +336,16 @@ def _cell_edges(
     rows, agents = np.arange(n_batch)[:, None], np.arange(n_pursuers)[None, :]
 
     def crossing(k: np.ndarray) -> np.ndarray:
-        t = np.nan_to_num(ratio[rows, agents, k])
+        t = ratio[rows, agents, k]
+        t = np.where(np.isfinite(t), t, 0.0)  # no crossing (a redundant pursuer): any point, the chord is absent
         return np.stack([start_x[rows, k] + t * dir_x[rows, k], start_y[rows, k] + t * dir_y[rows, k]], axis=-1)
 
     direction = np.stack([-normal[..., 1], normal[..., 0]], axis=-1)  # the cell on its left
     base = crossing(first)
-    along = np.einsum("bnk,bnk->bn", crossing(last) - base, direction) / np.einsum("bnk,bnk->bn", direction, direction)
+    span = crossing(last) - base
+    along = (span[..., 0] * direction[..., 0] + span[..., 1] * direction[..., 1]) / np.maximum(
+        direction[..., 0] ** 2 + direction[..., 1] ** 2, 1e-300
+    )
     c_lo, c_hi = np.minimum(along, 0.0), np.where(crosses.any(axis=2), np.maximum(along, 0.0), -np.inf)
     c_lo, c_hi = _clip_segments(base, direction, c_lo, c_hi, normal, offset)  # by the other pursuers
     chord_present = c_lo < c_hi
@@ -319,33 +360,67 @@ def _cell_edges(
     )
 
     # 4. Arenas whose K-gon reaches outside the circle are candidates; test their cells exactly.
-    candidates = np.nonzero(np.any(np.abs(corner_scale) > arena_radius, axis=1))[0]
-    rows_out = candidates[:0]
-    bounded: tuple[np.ndarray, ...] = ()
+    overrides: list[tuple[np.ndarray, tuple[np.ndarray, ...]]] = []
+    candidates = np.nonzero(np.any(np.abs(corner_scale) > arena_radius, axis=1) & ~beyond_chord)[0]
     if len(candidates):
         ends = np.stack([seg[2][candidates], seg[3][candidates]], axis=-1)
         leaves = np.any(seg[4][candidates] & _outside_polygon(ends, arena_radius, n_arena_sides), axis=1)
         rows_out = candidates[leaves]
         if len(rows_out):
-            bounded = _arena_bounded_rows(
-                seg, rows_out, centre, pursuers, arena_radius, n_boundary_points, n_arena_sides
+            normal_rel, offset_rel = _site_half_planes(
+                rows_out, centre, pursuers, redundant, arena_radius, n_boundary_points
             )
-    return _Edges(*seg, centre, rows_out, bounded)
+            overrides.append(
+                (
+                    rows_out,
+                    _arena_bounded_rows(seg, rows_out, centre, normal_rel, offset_rel, arena_radius, n_arena_sides),
+                )
+            )
+    # 5. Evaders beyond an outer chord: every site's line and every tangent, clipped by all the others.
+    rows_beyond = np.nonzero(beyond_chord)[0]
+    if len(rows_beyond):
+        normal_rel, offset_rel = _site_half_planes(
+            rows_beyond, true_centre, pursuers, redundant, arena_radius, n_boundary_points
+        )
+        overrides.append(
+            (rows_beyond, _general_rows(true_centre[rows_beyond], normal_rel, offset_rel, arena_radius, n_arena_sides))
+        )
+        centre = np.where(beyond_chord[:, None], true_centre, centre)
+    return _Edges(*seg, centre, overrides)
+
+
+def _site_half_planes(
+    rows: np.ndarray,
+    centre: np.ndarray,
+    pursuers: np.ndarray,
+    redundant: np.ndarray,
+    arena_radius: float,
+    n_boundary_points: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Half-planes ``n . q <= C`` of every site of ``rows`` (the K boundary sites, then the N pursuers), relative
+    to the evader: ``n = s - e``, ``C = |n|^2 / 2``. A redundant site (on another site or on the evader) becomes
+    ``0 . q <= 1``, which bounds nothing."""
+    c = centre[rows][:, None, :]
+    boundary = np.broadcast_to(boundary_points(n_boundary_points, arena_radius), (len(rows), n_boundary_points, 2))
+    sites = np.concatenate([boundary, pursuers[rows]], axis=1) - c
+    squared = sites[..., 0] ** 2 + sites[..., 1] ** 2
+    skip = np.concatenate([np.zeros((len(rows), n_boundary_points), dtype=bool), redundant[rows]], axis=1)
+    skip |= squared <= COINCIDENT_SITES_M**2  # a boundary site under the evader (an evader on the wall)
+    return np.where(skip[..., None], 0.0, sites), np.where(skip, 1.0, 0.5 * squared)
 
 
 def _arena_bounded_rows(
     seg: tuple[np.ndarray, ...],
     rows: np.ndarray,
     centre: np.ndarray,
-    pursuers: np.ndarray,
+    normal: np.ndarray,
+    offset: np.ndarray,
     arena_radius: float,
-    n_boundary_points: int,
     n_arena_sides: int,
 ) -> tuple[np.ndarray, ...]:
-    """Edges of the cells of ``rows`` bounded by the arena's tangents (:func:`_bound_by_arena`)."""
+    """Edges of the cells of ``rows`` bounded by the arena's tangents (:func:`_bound_by_arena`); ``normal`` and
+    ``offset`` are the sites' half-planes relative to the evader (:func:`_site_half_planes`)."""
     c = centre[rows][:, None, :]
-    boundary = np.broadcast_to(boundary_points(n_boundary_points, arena_radius), (len(rows), n_boundary_points, 2))
-    sites = np.concatenate([boundary, pursuers[rows]], axis=1) - c
     present = seg[4][rows]
     start = np.where(present[..., None], np.stack([seg[0][rows], seg[1][rows]], axis=-1) - c, 0.0)
     end = np.where(present[..., None], np.stack([seg[2][rows], seg[3][rows]], axis=-1) - c, 0.0)
@@ -355,18 +430,45 @@ def _arena_bounded_rows(
         end - start,
         np.where(present, 0.0, np.inf),
         np.where(present, 1.0, -np.inf),
-        sites,
-        0.5 * np.einsum("blk,blk->bl", sites, sites),
+        normal,
+        offset,
         arena_radius,
         n_arena_sides,
     )
+    return _absolute(sub_start, sub_end, sub_present, c)
+
+
+def _absolute(start: np.ndarray, end: np.ndarray, present: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Relative segment arrays ``[R, L, 2]`` as the absolute ``(start_x, start_y, end_x, end_y, present)``."""
     return (
-        sub_start[..., 0] + c[..., 0],
-        sub_start[..., 1] + c[..., 1],
-        sub_end[..., 0] + c[..., 0],
-        sub_end[..., 1] + c[..., 1],
-        sub_present,
+        start[..., 0] + c[..., 0],
+        start[..., 1] + c[..., 1],
+        end[..., 0] + c[..., 0],
+        end[..., 1] + c[..., 1],
+        present,
     )
+
+
+def _general_rows(
+    centre: np.ndarray, normal: np.ndarray, offset: np.ndarray, arena_radius: float, n_arena_sides: int
+) -> tuple[np.ndarray, ...]:
+    """The cell as the intersection of every site's half-plane and the arena's tangent half-planes, each line
+    clipped by all the others (O(L^2) for L lines: kept for the few evaders the closed form does not cover).
+
+    :param centre: ``[R, 2]`` evader positions; ``normal``, ``offset``: the sites' half-planes relative to them.
+    """
+    tangents = np.broadcast_to(_unit_circle(n_arena_sides), (len(centre), n_arena_sides, 2))
+    gap = arena_radius - (centre[:, None, 0] * tangents[..., 0] + centre[:, None, 1] * tangents[..., 1])
+    normal = np.concatenate([normal, tangents], axis=1)
+    offset = np.concatenate([offset, gap], axis=1)
+    bounding = (normal[..., 0] != 0.0) | (normal[..., 1] != 0.0)
+    safe = np.where(bounding[..., None], normal, 1.0)
+    start, direction, lo, hi = _family(safe, offset)
+    lo, hi = _clip_segments(start, direction, lo, np.where(bounding, hi, -np.inf), normal, offset)
+    present = lo < hi
+    seg_start = start + np.where(present, lo, 0.0)[..., None] * direction
+    seg_end = start + np.where(present, hi, 0.0)[..., None] * direction
+    return _absolute(seg_start, seg_end, present, centre[:, None, :])
 
 
 def voronoi_cell_segments(
@@ -405,12 +507,12 @@ def voronoi_cell_segments(
     :return: the cell's edges (:class:`CellEdges`).
     """
     edges = _cell_edges(centre, pursuers, arena_radius, n_boundary_points, n_arena_sides)
-    width = edges.bounded[0].shape[1] if len(edges.bounded_rows) else edges.present.shape[1]
+    width = max([edges.present.shape[1]] + [arrays[0].shape[1] for _, arrays in edges.overrides])
     arrays = []
     for k, array in enumerate(edges[:5]):
         array = np.pad(array, ((0, 0), (0, width - array.shape[1])))
-        if len(edges.bounded_rows):
-            array[edges.bounded_rows] = edges.bounded[k]
+        for rows, override in edges.overrides:
+            array[rows] = np.pad(override[k], ((0, 0), (0, width - override[k].shape[1])))
         arrays.append(array)
     start_x, start_y, end_x, end_y, present = arrays
     start = np.where(present[..., None], np.stack([start_x, start_y], -1), 0.0)
@@ -485,9 +587,8 @@ def voronoi_centroid(
     edges = _cell_edges(centre, pursuers, arena_radius, n_boundary_points, n_arena_sides)
     used = edges.centre
     area, centroid = _shoelace(*edges[:5], used)
-    if len(edges.bounded_rows):
-        rows = edges.bounded_rows
-        area[rows], centroid[rows] = _shoelace(*edges.bounded, used[rows])
+    for rows, override in edges.overrides:
+        area[rows], centroid[rows] = _shoelace(*override, used[rows])
     return area, used + centroid
 
 
