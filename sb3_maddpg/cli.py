@@ -322,7 +322,7 @@ def run_record(args: argparse.Namespace) -> int:
     """``sb3-maddpg record``."""
     from pursuit_evasion import make_config
     from pursuit_evasion.episode_log import list_episode_logs, load_episode_log, save_episode_log
-    from sb3_maddpg.common.evaluation import run_episodes
+    from sb3_maddpg.common.evaluation import default_reward, run_episodes
     from sb3_maddpg.common.recording import save_trajectory_png, write_episode_media
 
     out = Path(args.out)
@@ -342,7 +342,7 @@ def run_record(args: argparse.Namespace) -> int:
         logs, names, labels = [], [], []
         for condition in args.condition:
             config = make_config(condition, **overrides)
-            reward = policy.observation or "encircle"
+            reward = default_reward(policy.observation)
             outcome = run_episodes(policy, config, reward, args.evader, args.episodes, args.seed, record=True)
             for k, log in enumerate(outcome.logs or []):
                 name = f"c{condition}_ep{k}"

@@ -145,12 +145,12 @@ def test_markdown_table_is_shaped_like_table_3_and_json_round_trips():
     assert "episodes" not in json.loads(results_json(rows, per_episode=False))[0]
 
 
-def test_decode_poses_inverts_both_observations():
+def test_decode_poses_inverts_every_observation():
     config = make_config(1)
     rng = np.random.default_rng(0)
     pursuers = np.stack([sample_start(rng, config)[0] for _ in range(4)])
     evader = np.stack([sample_start(rng, config)[1] for _ in range(4)])
-    for kind in ("encircle", "standard"):
+    for kind in ("paper", "standard", "body"):
         obs = observe(kind, pursuers, evader, config)
         assert infer_observation_kind(obs.shape[2], 3) == kind
         p, e = decode_poses(obs, config)
@@ -191,14 +191,15 @@ def model_zips(tmp_path_factory):
 
 def test_learned_policy_is_evaluated_like_a_scripted_one(model_zips):
     policy = load_pursuer_policy(str(model_zips["encircle"]))
-    assert isinstance(policy, ModelPursuerPolicy) and policy.observation == "encircle"
+    assert isinstance(policy, ModelPursuerPolicy) and policy.observation == "paper"
     row = evaluate_policy_on_condition(policy, 1, n_episodes=6, max_steps=30)
     assert row.policy == "encircle" and row.n_episodes == 6 and row.reward == "encircle"
     standard = load_pursuer_policy(model_zips["standard"])
     assert standard.observation == "standard"
     assert evaluate_policy_on_condition(standard, 2, n_episodes=3, max_steps=10).reward == "standard"
-    with pytest.raises(ValueError, match="reads the 'standard' observation"):
-        run_episodes(standard, make_config(1), reward="encircle", n_episodes=1)
+    # A model reads its own observation whatever reward the returns are counted in.
+    crossed = run_episodes(standard, make_config(1), reward="encircle", n_episodes=2, max_batch=1)
+    assert crossed.captured.shape == (2,)
     # actor i sees only row i: changing another pursuer's row does not change pursuer 0's action
     obs = observe(
         "encircle", *(x[None] for x in sample_start(np.random.default_rng(1), make_config(1))), make_config(1)

@@ -18,7 +18,7 @@ from pursuit_evasion.config import REWARD_KINDS, ArenaConfig, make_config
 from pursuit_evasion.dynamics import step_unicycle
 from pursuit_evasion.evaders import EvaderFn, evader_context, make_evader
 from pursuit_evasion.geometry import control_circle, wrap_angle
-from pursuit_evasion.observations import observation_bounds, observe
+from pursuit_evasion.observations import check_observation, observation_bounds, observe
 from pursuit_evasion.rewards import reward as compute_reward
 
 #: ``info`` key set at the last step of an episode: its simulated duration in seconds (steps times ``dt``).
@@ -144,6 +144,8 @@ class PursuitEvasionSimulator:
     :param reward: ``"encircle"`` (eqs. 9-13) or ``"standard"`` (the baseline's reward and observation).
     :param evader: a registered evader name or a callable (see :mod:`pursuit_evasion.evaders`).
     :param n_arenas: number of arenas B.
+    :param observation: ``"paper"`` (eq. 13), ``"standard"`` or ``"body"`` (see
+        :mod:`pursuit_evasion.observations`); ``None``: the reward's own (eq. 13 with the incircle reward).
     """
 
     def __init__(
@@ -152,6 +154,7 @@ class PursuitEvasionSimulator:
         reward: str = "encircle",
         evader: str | EvaderFn = "voronoi",
         n_arenas: int = 1,
+        observation: str | None = None,
     ) -> None:
         if reward not in REWARD_KINDS:
             raise ValueError(f"unknown reward {reward!r}; expected one of {list(REWARD_KINDS)}")
@@ -159,10 +162,11 @@ class PursuitEvasionSimulator:
             raise ValueError(f"n_arenas must be an int >= 1, got {n_arenas!r}")
         self.config = config
         self.reward_kind = reward
+        self.observation_kind = check_observation(observation, reward)
         self.evader_fn = make_evader(evader)
         self.evader_ctx = evader_context(config)
         self.n_arenas = int(n_arenas)
-        self.obs_low, self.obs_high = observation_bounds(reward, config.n_pursuers)
+        self.obs_low, self.obs_high = observation_bounds(self.observation_kind, config.n_pursuers)
         n = config.n_pursuers
         self.pursuers = np.zeros((self.n_arenas, n, 3))
         self.evader = np.zeros((self.n_arenas, 3))
@@ -198,7 +202,7 @@ class PursuitEvasionSimulator:
 
     def observe(self, circle: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
         """Observations ``[B, N, obs_dim]`` of the current state."""
-        return observe(self.reward_kind, self.pursuers, self.evader, self.config, circle)
+        return observe(self.observation_kind, self.pursuers, self.evader, self.config, circle)
 
     def evader_turn(self) -> np.ndarray:
         """The evader's turn command ``[B]`` from the current poses."""
@@ -256,6 +260,7 @@ def make_simulator(
     evader: str | EvaderFn = "voronoi",
     evader_training_scale: float = 1.0,
     n_arenas: int = 1,
+    observation: str | None = None,
     **config_overrides: Any,
 ) -> PursuitEvasionSimulator:
     """The simulator behind every front, from the fronts' keyword arguments (documented on
@@ -267,7 +272,7 @@ def make_simulator(
         evader_training_scale=evader_training_scale,
         **config_overrides,
     )
-    return PursuitEvasionSimulator(config, reward=reward, evader=evader, n_arenas=n_arenas)
+    return PursuitEvasionSimulator(config, reward=reward, evader=evader, n_arenas=n_arenas, observation=observation)
 
 
 def check_render_mode(render_mode: str | None, accepted: Sequence[str]) -> None:

@@ -60,6 +60,8 @@ class PursuitEvasionEnv(gym.Env):
         callable ``(evader_pose [B,3], pursuer_poses [B,N,3], ctx) -> turn [B]``.
     :param evader_training_scale: factor on the evader's max turn rate (0.5 = the paper's training curriculum).
     :param render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
+    :param observation: ``"paper"`` (eq. 13), ``"standard"`` or ``"body"`` (N-independent, body frame; see
+        :mod:`pursuit_evasion.observations`); ``None``: the reward's own.
     :param config_overrides: any other :class:`~pursuit_evasion.config.ArenaConfig` field (explicit speeds,
         ``max_steps``, reward constants ...).
     """
@@ -75,11 +77,20 @@ class PursuitEvasionEnv(gym.Env):
         evader: str | EvaderFn = "voronoi",
         evader_training_scale: float = 1.0,
         render_mode: str | None = None,
+        observation: str | None = None,
         **config_overrides: Any,
     ) -> None:
         check_render_mode(render_mode, self.metadata["render_modes"])
         self.simulator = make_simulator(
-            condition, reward, n_pursuers, n_boundary_points, evader, evader_training_scale, 1, **config_overrides
+            condition,
+            reward,
+            n_pursuers,
+            n_boundary_points,
+            evader,
+            evader_training_scale,
+            1,
+            observation,
+            **config_overrides,
         )
         self.config: ArenaConfig = self.simulator.config
         self.observation_space, self.action_space = make_spaces(self.simulator)

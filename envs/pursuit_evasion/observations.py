@@ -1,7 +1,14 @@
-"""Per-pursuer observations: eq. (13) for the encircling solution, and the standard solution's.
+"""Per-pursuer observations, a choice of their own beside the reward (:data:`OBSERVATION_KINDS`):
+
+- ``"paper"``: eq. (13) exactly, for the encircling solution (the default with the incircle reward);
+- ``"standard"``: the standard solution's relative poses of every other agent (the default with its reward);
+- ``"body"``: designed here for encircling: the own body frame, continuous angles (cos/sin), eq. 13's incircle
+  quantities and the two angular neighbours around the evader instead of every teammate, so its size does not
+  depend on N and one shared actor trained with 3 pursuers can drive 4..8.
 
 Normalisation (documented in docs/environment.md): positions are divided by the arena radius R (so they lie
-in [-1, 1]), headings by pi ([-1, 1)), distances by R. All outputs are float32 ``[B, N, obs_dim]``.
+in [-1, 1]), headings by pi ([-1, 1)), distances by R, body-frame offsets by 2R. All outputs are float32
+``[B, N, obs_dim]``.
 """
 
 from __future__ import annotations
@@ -12,7 +19,11 @@ from pursuit_evasion.config import ArenaConfig
 from pursuit_evasion.geometry import control_circle, wrap_angle
 
 __all__ = [
+    "BODY_OBS_DIM",
     "ENCIRCLE_OBS_DIM",
+    "OBSERVATION_KINDS",
+    "body_observation",
+    "default_observation",
     "encircle_observation",
     "encircle_observation_bounds",
     "observation_bounds",
@@ -25,6 +36,31 @@ __all__ = [
 #: Eq. (13): x, y, yaw of self; x, y, yaw of the evader; x, y of the incircle centre; Delta_avg,
 #: Delta(p_i -> ic), Delta(in -> e).
 ENCIRCLE_OBS_DIM = 11
+
+#: See :func:`body_observation`.
+BODY_OBS_DIM = 25
+
+#: The observation kinds; ``None`` in a front's ``observation=`` means the reward's own (:func:`default_observation`).
+OBSERVATION_KINDS: tuple[str, ...] = ("paper", "standard", "body")
+
+
+def default_observation(reward_kind: str) -> str:
+    """The observation a reward comes with in the paper: eq. 13 (``"paper"``) for the incircle reward
+    (``"encircle"``), the relative poses (``"standard"``) for the standard solution's."""
+    if reward_kind == "encircle":
+        return "paper"
+    if reward_kind == "standard":
+        return "standard"
+    raise ValueError(f"unknown reward {reward_kind!r}; expected 'encircle' or 'standard'")
+
+
+def check_observation(observation: str | None, reward_kind: str) -> str:
+    """The observation kind in effect: ``observation`` if given (checked), else the reward's default."""
+    if observation is None:
+        return default_observation(reward_kind)
+    if observation not in OBSERVATION_KINDS:
+        raise ValueError(f"unknown observation {observation!r}; expected None or one of {list(OBSERVATION_KINDS)}")
+    return observation
 
 
 def encircle_observation(
@@ -66,6 +102,86 @@ def encircle_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray
     return np.tile(low, (n_pursuers, 1)), np.tile(high, (n_pursuers, 1))
 
 
+def _in_body_frame(vector: np.ndarray, yaw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Forward and left components of world-frame ``vector [..., 2]`` in frames of heading ``yaw [...]``."""
+    cos, sin = np.cos(yaw), np.sin(yaw)
+    return cos * vector[..., 0] + sin * vector[..., 1], -sin * vector[..., 0] + cos * vector[..., 1]
+
+
+def body_observation(
+    pursuer_poses: np.ndarray,
+    evader_pose: np.ndarray,
+    config: ArenaConfig,
+    circle: tuple[np.ndarray, np.ndarray] | None = None,
+) -> np.ndarray:
+    """The N-independent body-frame observation for encircling, 25 values per pursuer i (heading psi_i):
+
+    ====== =====================================================================================
+    0-1    own position / R
+    2-3    cos psi_i, sin psi_i
+    4-5    the evader in the own frame (forward, left) / 2R
+    6-7    cos, sin of the evader's heading relative to the own
+    8-9    the evader's position / R (where the wall is, for the evader)
+    10-11  the control circle's centre in the own frame / 2R
+    12-16  counter-clockwise angular neighbour around the evader: its position in the own frame / 2R (2),
+           cos, sin of its heading relative to the own (2), the angle from me to it around the evader / pi
+    17-21  the same for the clockwise neighbour (its angle measured clockwise)
+    22-24  eq. 13's Delta_avg / R, Delta(p_i -> ic) / R, Delta(in -> e) / R
+    ====== =====================================================================================
+
+    Angles enter as cos/sin (no jump at +-pi); the teammates enter only as the two pursuers on either side of
+    me in angle around the evader, the ones an encirclement must space evenly, so the size is the same for any
+    N >= 3 (with N = 3 both neighbours are the other two pursuers).
+
+    :param pursuer_poses: ``[B, N, 3]``; ``evader_pose``: ``[B, 3]``; ``circle``: the control circle if known.
+    :return: float32 ``[B, N, 25]``.
+    """
+    n_batch, n_pursuers = pursuer_poses.shape[:2]
+    centre, radius = control_circle(pursuer_poses[..., :2]) if circle is None else circle
+    xy, yaw = pursuer_poses[..., :2], pursuer_poses[..., 2]
+    to_centre = np.linalg.norm(xy - centre[:, None, :], axis=-1)
+    evader_to_rim = np.linalg.norm(evader_pose[:, :2] - centre, axis=-1) - radius
+    far = 2.0 * config.arena_radius
+    obs = np.empty((n_batch, n_pursuers, BODY_OBS_DIM), dtype=np.float32)
+    obs[..., 0:2] = xy / config.arena_radius
+    obs[..., 2], obs[..., 3] = np.cos(yaw), np.sin(yaw)
+    forward, left = _in_body_frame(evader_pose[:, None, :2] - xy, yaw)
+    obs[..., 4], obs[..., 5] = forward / far, left / far
+    relative = evader_pose[:, None, 2] - yaw
+    obs[..., 6], obs[..., 7] = np.cos(relative), np.sin(relative)
+    obs[..., 8:10] = evader_pose[:, None, :2] / config.arena_radius
+    forward, left = _in_body_frame(centre[:, None, :] - xy, yaw)
+    obs[..., 10], obs[..., 11] = forward / far, left / far
+    # Angle of every pursuer around the evader; my neighbours are the nearest others counter-clockwise and
+    # clockwise (an exact tie, e.g. two coincident teammates, picks the lower index).
+    around = np.arctan2(xy[..., 1] - evader_pose[:, None, 1], xy[..., 0] - evader_pose[:, None, 0])
+    gap = (around[:, None, :] - around[:, :, None]) % (2.0 * np.pi)  # [B, i, j] counter-clockwise from i to j
+    others = ~np.eye(n_pursuers, dtype=bool)[None]
+    rows, agents = np.arange(n_batch)[:, None], np.arange(n_pursuers)[None, :]
+    for first, sign, pick in ((12, 1.0, np.argmin), (17, -1.0, np.argmax)):
+        j = pick(np.where(others, gap, np.inf if sign > 0 else -np.inf), axis=2)
+        forward, left = _in_body_frame(xy[rows, j] - xy, yaw)
+        obs[..., first], obs[..., first + 1] = forward / far, left / far
+        relative = yaw[rows, j] - yaw
+        obs[..., first + 2], obs[..., first + 3] = np.cos(relative), np.sin(relative)
+        angle = gap[rows, agents, j]
+        obs[..., first + 4] = (angle if sign > 0 else 2.0 * np.pi - angle) / np.pi
+    obs[..., 22] = (to_centre.mean(axis=1) / config.arena_radius)[:, None]
+    obs[..., 23] = to_centre / config.arena_radius
+    obs[..., 24] = (evader_to_rim / config.arena_radius)[:, None]
+    return obs
+
+
+def body_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds ``[N, 25]`` of :func:`body_observation`: angles around the evader in [0, 2], eq. 13's distances
+    as in :func:`encircle_observation_bounds`."""
+    low = -np.ones(BODY_OBS_DIM, dtype=np.float32)
+    high = np.ones(BODY_OBS_DIM, dtype=np.float32)
+    low[[16, 21, 22, 23]] = 0.0
+    high[[16, 21, 22, 23, 24]] = 2.0
+    return np.tile(low, (n_pursuers, 1)), np.tile(high, (n_pursuers, 1))
+
+
 def standard_observation(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
     """The standard solution's observation (a reconstruction of Singh et al. 2020's, see docs): own pose
     (x / R, y / R, yaw / pi), then for every other agent (the other pursuers in index order, then the evader)
@@ -96,30 +212,42 @@ def standard_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray
     return -np.ones(shape, dtype=np.float32), np.ones(shape, dtype=np.float32)
 
 
-def observation_dim(reward_kind: str, n_pursuers: int) -> int:
-    """Per-pursuer observation size for a reward kind."""
-    return observation_bounds(reward_kind, n_pursuers)[0].shape[1]
+def observation_dim(observation: str, n_pursuers: int) -> int:
+    """Per-pursuer observation size of an observation kind (a reward kind stands for its default)."""
+    return observation_bounds(observation, n_pursuers)[0].shape[1]
 
 
-def observation_bounds(reward_kind: str, n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
-    """Observation bounds ``[N, obs_dim]`` for ``"encircle"`` or ``"standard"``."""
-    if reward_kind == "encircle":
+def _kind(observation: str) -> str:
+    # A reward kind (the fronts' former single switch) stands for the observation it comes with.
+    return default_observation(observation) if observation in ("encircle",) else observation
+
+
+def observation_bounds(observation: str, n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
+    """Observation bounds ``[N, obs_dim]`` of an observation kind (:data:`OBSERVATION_KINDS`)."""
+    kind = _kind(observation)
+    if kind == "paper":
         return encircle_observation_bounds(n_pursuers)
-    if reward_kind == "standard":
+    if kind == "standard":
         return standard_observation_bounds(n_pursuers)
-    raise ValueError(f"unknown reward {reward_kind!r}; expected 'encircle' or 'standard'")
+    if kind == "body":
+        return body_observation_bounds(n_pursuers)
+    raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")
 
 
 def observe(
-    reward_kind: str,
+    observation: str,
     pursuer_poses: np.ndarray,
     evader_pose: np.ndarray,
     config: ArenaConfig,
     circle: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
-    """The observation that matches a reward kind (``"encircle"`` or ``"standard"``)."""
-    if reward_kind == "encircle":
+    """The observation of kind ``observation`` (:data:`OBSERVATION_KINDS`) of every pursuer ``[B, N, obs_dim]``;
+    the simulator, the evaluation and the deploy loop (from tracked poses) all call this one function."""
+    kind = _kind(observation)
+    if kind == "paper":
         return encircle_observation(pursuer_poses, evader_pose, config, circle)
-    if reward_kind == "standard":
+    if kind == "standard":
         return standard_observation(pursuer_poses, evader_pose, config)
-    raise ValueError(f"unknown reward {reward_kind!r}; expected 'encircle' or 'standard'")
+    if kind == "body":
+        return body_observation(pursuer_poses, evader_pose, config, circle)
+    raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")

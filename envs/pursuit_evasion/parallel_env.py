@@ -31,6 +31,8 @@ class PursuitEvasionParallelEnv(ParallelEnv):
     :param evader: evader name or callable.
     :param evader_training_scale: factor on the evader's max turn rate.
     :param render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
+    :param observation: ``"paper"`` (eq. 13), ``"standard"`` or ``"body"`` (N-independent, body frame; see
+        :mod:`pursuit_evasion.observations`); ``None``: the reward's own.
     :param config_overrides: other :class:`~pursuit_evasion.config.ArenaConfig` fields.
     """
 
@@ -50,11 +52,20 @@ class PursuitEvasionParallelEnv(ParallelEnv):
         evader: str | EvaderFn = "voronoi",
         evader_training_scale: float = 1.0,
         render_mode: str | None = None,
+        observation: str | None = None,
         **config_overrides: Any,
     ) -> None:
         check_render_mode(render_mode, self.metadata["render_modes"])
         self.simulator = make_simulator(
-            condition, reward, n_pursuers, n_boundary_points, evader, evader_training_scale, 1, **config_overrides
+            condition,
+            reward,
+            n_pursuers,
+            n_boundary_points,
+            evader,
+            evader_training_scale,
+            1,
+            observation,
+            **config_overrides,
         )
         self.config = self.simulator.config
         self.possible_agents = [f"pursuer_{i}" for i in range(self.config.n_pursuers)]

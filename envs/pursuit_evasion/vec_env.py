@@ -35,6 +35,8 @@ class PursuitEvasionVecEnv(VecEnv):
     :param evader: evader name or callable.
     :param evader_training_scale: factor on the evader's max turn rate.
     :param render_mode: ``None`` or ``"rgb_array"`` (renders arena 0 ... n-1 via ``get_images``).
+    :param observation: ``"paper"`` (eq. 13), ``"standard"`` or ``"body"`` (N-independent, body frame; see
+        :mod:`pursuit_evasion.observations`); ``None``: the reward's own.
     :param config_overrides: other :class:`~pursuit_evasion.config.ArenaConfig` fields.
     """
 
@@ -49,11 +51,20 @@ class PursuitEvasionVecEnv(VecEnv):
         evader: str | EvaderFn = "voronoi",
         evader_training_scale: float = 1.0,
         render_mode: str | None = None,
+        observation: str | None = None,
         **config_overrides: Any,
     ) -> None:
         check_render_mode(render_mode, ["rgb_array"])
         self.simulator = make_simulator(
-            condition, reward, n_pursuers, n_boundary_points, evader, evader_training_scale, n_envs, **config_overrides
+            condition,
+            reward,
+            n_pursuers,
+            n_boundary_points,
+            evader,
+            evader_training_scale,
+            n_envs,
+            observation,
+            **config_overrides,
         )
         self.config = self.simulator.config
         observation_space, action_space = make_spaces(self.simulator)

@@ -95,7 +95,11 @@ class EpisodeOutcomes:
 def _subset(simulator: PursuitEvasionSimulator, keep: np.ndarray) -> PursuitEvasionSimulator:
     """A simulator holding only the arenas ``keep`` (a bool mask) of ``simulator``, states copied."""
     sub = PursuitEvasionSimulator(
-        simulator.config, simulator.reward_kind, simulator.evader_fn, n_arenas=int(np.count_nonzero(keep))
+        simulator.config,
+        simulator.reward_kind,
+        simulator.evader_fn,
+        n_arenas=int(np.count_nonzero(keep)),
+        observation=simulator.observation_kind,
     )
     sub.pursuers = simulator.pursuers[keep].copy()
     sub.evader = simulator.evader[keep].copy()
@@ -114,7 +118,9 @@ def _run_batch(
     record: bool,
 ) -> EpisodeOutcomes:
     n = len(episodes)
-    simulator = PursuitEvasionSimulator(config, reward=reward, evader=evader, n_arenas=n)
+    simulator = PursuitEvasionSimulator(
+        config, reward=reward, evader=evader, n_arenas=n, observation=policy.observation
+    )
     simulator.reset_arenas(range(n), [episode_rng(seed, k) for k in episodes])
     captured = np.zeros(n, dtype=bool)
     steps = np.zeros(n, dtype=np.int64)
@@ -188,7 +194,8 @@ def run_episodes(
 
     :param policy: the pursuers' policy (see :mod:`sb3_maddpg.common.policies`).
     :param config: the scenario (its ``evader_training_scale`` is used as given).
-    :param reward: ``"encircle"`` or ``"standard"``: the observation the policy gets (and the returns' reward).
+    :param reward: ``"encircle"`` or ``"standard"``: the reward of the returns, and the observation the policy
+        gets unless the policy names its own (``policy.observation``, e.g. a model's, inferred from its size).
     :param evader: evader name or callable.
     :param n_episodes: number of episodes (> 0).
     :param seed: base seed (>= 0); episode ``k`` starts from :func:`episode_rng` ``(seed, k)``.
@@ -201,11 +208,6 @@ def run_episodes(
         raise ValueError(f"seed must be an int >= 0, got {seed!r}")
     if reward not in REWARD_KINDS:
         raise ValueError(f"unknown reward {reward!r}; expected one of {list(REWARD_KINDS)}")
-    if policy.observation is not None and policy.observation != reward:
-        raise ValueError(
-            f"policy {policy.name!r} reads the {policy.observation!r} observation; evaluate it with "
-            f"reward={policy.observation!r}, not {reward!r}"
-        )
     parts = [
         _run_batch(policy, config, reward, evader, np.arange(start, min(start + max_batch, n_episodes)), seed, record)
         for start in range(0, n_episodes, max_batch)
@@ -312,6 +314,12 @@ def summarize(
     )
 
 
+def default_reward(observation: str | None) -> str:
+    """The reward a policy reading ``observation`` is scored with by default: ``"standard"`` for the standard
+    solution's observation, the incircle reward (``"encircle"``) for every other (and for scripted policies)."""
+    return "standard" if observation == "standard" else "encircle"
+
+
 def evaluate_policy_on_condition(
     policy: PursuerPolicy,
     condition: int | None = 1,
@@ -329,7 +337,8 @@ def evaluate_policy_on_condition(
     :param n_episodes: episodes (paper: 500).
     :param seed: base seed of the starts.
     :param evader: evader name (paper: ``"voronoi"``).
-    :param reward: observation kind; default the policy's own (``"encircle"`` for scripted policies).
+    :param reward: the reward of the returns; default the one the policy's observation comes with
+        (``"standard"`` for the standard observation, else ``"encircle"``).
     :param log_dir: write every episode's log there as ``c<condition>_ep<k>.npz``.
     :param config_overrides: other scenario fields (``n_pursuers``, ``max_steps`` ...); ``evader_training_scale``
         is refused (the protocol uses the full-strength evader).
@@ -341,7 +350,7 @@ def evaluate_policy_on_condition(
     if condition is not None and condition not in CONDITIONS:
         raise ValueError(f"unknown condition {condition!r}; expected one of {sorted(CONDITIONS)}")
     config = make_config(condition, **config_overrides)
-    kind = reward or policy.observation or "encircle"
+    kind = reward or default_reward(policy.observation)
     start = time.perf_counter()
     outcomes = run_episodes(policy, config, kind, evader, n_episodes, seed, record=log_dir is not None)
     wall = time.perf_counter() - start

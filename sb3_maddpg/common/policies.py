@@ -15,8 +15,9 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from pursuit_evasion.config import REWARD_KINDS, ArenaConfig
-from pursuit_evasion.observations import observation_dim
+from pursuit_evasion.config import ArenaConfig
+from pursuit_evasion.geometry import wrap_angle
+from pursuit_evasion.observations import OBSERVATION_KINDS, observation_dim
 from pursuit_evasion.scripted import SCRIPTED_POLICIES, make_scripted_policy
 
 __all__ = [
@@ -52,10 +53,10 @@ class PursuerPolicy(Protocol):
 
 
 def infer_observation_kind(obs_dim: int, n_pursuers: int) -> str:
-    """``"encircle"`` or ``"standard"`` from a per-pursuer observation size (11, or 3 + 3N)."""
-    matches = [kind for kind in REWARD_KINDS if observation_dim(kind, n_pursuers) == obs_dim]
+    """``"paper"``, ``"standard"`` or ``"body"`` from a per-pursuer observation size (11, 3 + 3N or 25)."""
+    matches = [kind for kind in OBSERVATION_KINDS if observation_dim(kind, n_pursuers) == obs_dim]
     if len(matches) != 1:
-        sizes = {kind: observation_dim(kind, n_pursuers) for kind in REWARD_KINDS}
+        sizes = {kind: observation_dim(kind, n_pursuers) for kind in OBSERVATION_KINDS}
         raise ValueError(
             f"cannot tell the observation kind of size {obs_dim} with {n_pursuers} pursuers; expected one of {sizes}"
         )
@@ -71,10 +72,15 @@ def decode_poses(observations: np.ndarray, config: ArenaConfig) -> tuple[np.ndar
     radius = config.arena_radius
     pursuers = np.empty(obs.shape[:2] + (3,))
     pursuers[..., :2] = obs[..., 0:2] * radius
-    pursuers[..., 2] = obs[..., 2] * np.pi
     kind = infer_observation_kind(obs.shape[2], obs.shape[1])
     evader = np.empty((obs.shape[0], 3))
-    if kind == "encircle":
+    if kind == "body":  # headings as cos/sin, the evader's position in world coordinates
+        pursuers[..., 2] = np.arctan2(obs[..., 3], obs[..., 2])
+        evader[:, :2] = obs[:, 0, 8:10] * radius
+        evader[:, 2] = wrap_angle(pursuers[:, 0, 2] + np.arctan2(obs[:, 0, 7], obs[:, 0, 6]))
+        return pursuers, evader
+    pursuers[..., 2] = obs[..., 2] * np.pi
+    if kind == "paper":
         evader[:, :2] = obs[:, 0, 3:5] * radius
         evader[:, 2] = obs[:, 0, 5] * np.pi
         return pursuers, evader

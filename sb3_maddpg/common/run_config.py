@@ -26,6 +26,7 @@ import yaml
 
 from pursuit_evasion.config import CONDITIONS, REWARD_KINDS, ArenaConfig, make_config
 from pursuit_evasion.evaders import EVADERS
+from pursuit_evasion.observations import OBSERVATION_KINDS
 from pursuit_evasion.registration import SCENARIO_ENV_IDS, is_pursuit_evasion_id, registered_kwargs
 
 __all__ = [
@@ -81,6 +82,7 @@ NOISE_TYPES: tuple[str, ...] = ("normal", "ornstein-uhlenbeck")
 ENV_ARGUMENTS: tuple[str, ...] = (
     "condition",
     "reward",
+    "observation",
     "n_pursuers",
     "n_boundary_points",
     "evader",
@@ -267,6 +269,11 @@ def validate_env_kwargs(env_id: str, env_kwargs: Any, where: str) -> ArenaConfig
     reward = merged.pop("reward", "encircle")
     if reward not in REWARD_KINDS:
         raise ConfigError(f"{where}: env_kwargs.reward must be one of {list(REWARD_KINDS)}, got {reward!r}")
+    observation = merged.pop("observation", None)
+    if observation is not None and observation not in OBSERVATION_KINDS:
+        raise ConfigError(
+            f"{where}: env_kwargs.observation must be one of {list(OBSERVATION_KINDS)}, got {observation!r}"
+        )
     evader = merged.pop("evader", "voronoi")
     if evader not in EVADERS:
         raise ConfigError(f"{where}: env_kwargs.evader must be one of {sorted(EVADERS)}, got {evader!r}")

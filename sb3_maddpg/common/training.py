@@ -212,6 +212,7 @@ def eval_scenario(run_config: RunConfig) -> tuple[ArenaConfig, str, str]:
     evader = kwargs.pop("evader", "voronoi")
     kwargs.pop("render_mode", None)
     kwargs.pop("evader_training_scale", None)
+    kwargs.pop("observation", None)  # the model's own (inferred from its observation size when it is evaluated)
     return make_config(condition, **kwargs), reward, evader
 
 
