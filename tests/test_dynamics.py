@@ -66,3 +66,21 @@ def test_capture_at_five_metres_on_new_positions():
     evader_pose = np.array([[0.0, 0.0, 0.0]])
     _, _, captured = simulate_step(config, pursuers, evader_pose, np.zeros((1, 3)), np.zeros(1))
     assert captured[0]  # head-on: 6.5 - 2 = 4.5 m
+
+
+@pytest.mark.parametrize("n_pursuers", [3, 5, 8])
+def test_any_pursuer_captures_not_only_the_first(n_pursuers):
+    """Each pursuer in turn is the only one within capture distance: the arena is captured every time, and
+    never when all stand just outside it."""
+    for capturer in range(n_pursuers):
+        pursuers = np.array([[[40.0 * np.cos(a), 40.0 * np.sin(a)] for a in np.linspace(0, 6, n_pursuers)]])
+        pursuers[0, capturer] = [4.999, 0.0]
+        assert captured_mask(pursuers, np.zeros((1, 2)), 5.0)[0], capturer
+        pursuers[0, capturer] = [5.001, 0.0]
+        assert not captured_mask(pursuers, np.zeros((1, 2)), 5.0)[0], capturer
+    # The same through the simulator: the last pursuer closes in head-on and the arena terminates.
+    config = ArenaConfig(n_pursuers=n_pursuers, evader_speed=10.0)
+    poses = np.array([[[-40.0, 40.0 - 10.0 * k, 0.0] for k in range(n_pursuers)]])
+    poses[0, -1] = [6.5, 0.0, np.pi]
+    _, _, captured = simulate_step(config, poses, np.array([[0.0, 0.0, 0.0]]), np.zeros((1, n_pursuers)), np.zeros(1))
+    assert captured[0]

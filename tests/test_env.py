@@ -7,6 +7,7 @@ from gymnasium.utils.env_checker import check_env
 
 import pursuit_evasion
 from pursuit_evasion import PursuitEvasionEnv
+from pursuit_evasion.config import make_config
 from pursuit_evasion.evaders import EVADERS, EvaderContext, evader_context, make_evader, voronoi_evader
 from pursuit_evasion.geometry import voronoi_centroid
 
@@ -155,19 +156,27 @@ def test_callable_evader_and_its_context():
 
 
 def test_evader_avoids_wall_thanks_to_boundary_points():
-    # The paper's reason for the virtual boundary sites: without them the evader runs into the wall.
-    def min_wall_distance(n_boundary):
-        env = PursuitEvasionEnv(n_boundary_points=n_boundary, max_steps=300)
-        env.reset(seed=0, options={"pursuers": [[-5, 0, 0], [-5, 3, 0], [-5, -3, 0]], "evader": [0, 0, 0]})
-        worst = np.inf
-        for _ in range(300):
-            _, _, term, trunc, info = env.step(np.zeros(3))
-            worst = min(worst, 70.0 - np.hypot(*info["evader_pose"][:2]))
-            if term or trunc:
-                break
-        return worst
+    """The paper's reason for the virtual boundary sites: they keep the evader's cell, and so the evader, off
+    the wall. Over long uncaptured episodes (three pure-pursuit pursuers, 16 arenas, 100 s), the evader keeps on
+    average ~48 m from the wall with 64 boundary points and ~33 m with 3 (the fewest the cell allows)."""
+    from pursuit_evasion.core import PursuitEvasionSimulator
+    from pursuit_evasion.geometry import wrap_angle
 
-    assert min_wall_distance(64) > 5.0
+    def mean_wall_distance(n_boundary):
+        config = make_config(3, n_boundary_points=n_boundary, max_steps=10**6)
+        simulator = PursuitEvasionSimulator(config, n_arenas=16)
+        simulator.reset_arenas(range(16), [np.random.default_rng(k) for k in range(16)])
+        captured, distances = np.zeros(16, dtype=bool), []
+        for _ in range(1000):
+            delta = simulator.evader[:, None, :2] - simulator.pursuers[..., :2]
+            error = wrap_angle(np.arctan2(delta[..., 1], delta[..., 0]) - simulator.pursuers[..., 2])
+            simulator.step(np.clip(error / (config.pursuer_max_turn_rate * config.dt), -1, 1))
+            captured |= simulator.captured
+            distances.append(np.where(captured, np.nan, 70.0 - np.hypot(*simulator.evader[:, :2].T)))
+        assert np.count_nonzero(~captured) >= 12  # long, uncaptured episodes
+        return np.nanmean(distances)
+
+    assert mean_wall_distance(64) > mean_wall_distance(3) + 8.0
 
 
 def test_rgb_render_shape():

@@ -214,3 +214,21 @@ def test_missing_model_names_the_accepted_values(tmp_path):
         load_pursuer_policy(str(tmp_path / "nope.zip"))
     with pytest.raises(FileNotFoundError, match=r"neither best_model.zip nor final_model.zip"):
         load_pursuer_policy(str(tmp_path))
+
+
+def test_near_wall_capture_share_counts_captures_within_ten_metres_of_the_wall():
+    outcomes = EpisodeOutcomes(
+        captured=np.array([True, True, True, False, True]),
+        steps=np.array([10, 20, 30, 2500, 40]),
+        returns=np.zeros(5),
+        dt=0.1,
+        wall_distance=np.array([2.0, 9.99, 10.0, 1.0, 35.0]),  # the timeout near the wall does not count
+    )
+    row = summarize(outcomes, make_config(1), "p", 1, "encircle", "voronoi", 0)
+    assert row.near_wall_capture_share == pytest.approx(2 / 4)
+    assert row.episodes["wall_distance_m"] == [2.0, 9.99, 10.0, 1.0, 35.0]
+    assert "| 50.0 |" in results_markdown([row])
+    none = summarize(
+        EpisodeOutcomes(np.zeros(2, bool), np.full(2, 9), np.zeros(2), 0.1), make_config(1), "p", 1, "encircle", "v", 0
+    )
+    assert none.near_wall_capture_share is None

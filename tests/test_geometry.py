@@ -1,9 +1,13 @@
-"""Geometry: hand-computed cases and the Voronoi cell against scipy."""
+"""Geometry: hand-computed cases, the Voronoi cell against scipy and against the slow reference cell."""
 
 import numpy as np
 import pytest
 from scipy.spatial import Voronoi
+from voronoi_reference import reference_area_centroid, reference_cell
 
+from pursuit_evasion.config import make_config
+from pursuit_evasion.core import PursuitEvasionSimulator
+from pursuit_evasion.evaders import evader_context, steer_towards
 from pursuit_evasion.geometry import (
     boundary_points,
     control_circle,
@@ -196,3 +200,120 @@ def test_largest_inscribed_circle_is_optimal_for_six_points():
         samples = rng.uniform(-60, 60, (5000, 2))
         best_sampled = (-(samples @ equations[:, :2].T + equations[:, 2])).min(axis=1).max()
         assert best_sampled <= radius[b] + 1e-9
+
+
+# --- The fast cell against the slow reference (tests/voronoi_reference.py) -----------------------------------
+# Tolerances: centroid within 1e-6 m and area within 1e-9 relative (1e-5 m and 1e-7 for nearly coincident
+# pursuers, where merging or intersecting two almost identical bisectors is ill-conditioned), and the evader's
+# turn command within 1e-4 wherever the centroid is more than 1 m from the evader (closer than that the
+# heading to the centroid is itself ill-conditioned).
+
+
+def _reference(evader, pursuers, n_boundary):
+    return [reference_area_centroid(reference_cell(evader[b], pursuers[b], R, n_boundary)) for b in range(len(evader))]
+
+
+def _degenerate_states(kind, n, n_pursuers, rng):
+    radius = (R - 1e-3) * np.sqrt(rng.random((n, n_pursuers + 1)))
+    theta = rng.uniform(-np.pi, np.pi, (n, n_pursuers + 1))
+    points = np.stack([radius * np.cos(theta), radius * np.sin(theta)], axis=-1)
+    evader, pursuers = points[:, 0].copy(), points[:, 1:].copy()
+    if kind == "all_coincident":
+        pursuers[:] = pursuers[:, :1]
+    elif kind == "some_coincident":
+        pursuers[:, 1] = pursuers[:, 0]
+        pursuers[:, -1] = pursuers[:, -2]
+    elif kind == "nearly_coincident":
+        spread = 10.0 ** rng.uniform(-14, -2, (n, 1, 1))
+        pursuers[:] = pursuers[:, :1] + spread * rng.normal(size=pursuers.shape)
+    elif kind == "collinear_with_evader":
+        direction = rng.normal(size=(n, 1, 2))
+        direction /= np.linalg.norm(direction, axis=-1, keepdims=True)
+        pursuers[:] = evader[:, None] + rng.uniform(-60, 60, (n, n_pursuers, 1)) * direction
+    elif kind == "pursuer_on_wall":
+        pursuers[:, 0] *= R / np.linalg.norm(pursuers[:, 0], axis=-1, keepdims=True)
+    elif kind == "pursuer_on_boundary_site":
+        site = rng.integers(0, 64, n)
+        pursuers[:, 0] = R * np.stack([np.cos(2 * np.pi * site / 64), np.sin(2 * np.pi * site / 64)], axis=-1)
+    elif kind == "evader_near_wall":  # the cells that the scipy comparison skips, and those beyond a chord
+        evader *= (R - rng.uniform(0, 3, (n, 1))) / np.linalg.norm(evader, axis=-1, keepdims=True)
+    elif kind == "evader_on_wall":
+        evader *= R / np.linalg.norm(evader, axis=-1, keepdims=True)
+    pursuers *= np.minimum(1.0, R / np.linalg.norm(pursuers, axis=-1, keepdims=True))
+    return evader, pursuers
+
+
+DEGENERATE = [
+    "random",
+    "all_coincident",
+    "some_coincident",
+    "nearly_coincident",
+    "collinear_with_evader",
+    "pursuer_on_wall",
+    "pursuer_on_boundary_site",
+    "evader_near_wall",
+    "evader_on_wall",
+]
+
+
+@pytest.mark.parametrize("kind", DEGENERATE)
+@pytest.mark.parametrize("n_pursuers, n_boundary", [(3, 64), (5, 16), (8, 64), (4, 7)])
+def test_voronoi_centroid_matches_the_reference_cell(kind, n_pursuers, n_boundary):
+    rng = np.random.default_rng(abs(hash((kind, n_pursuers, n_boundary))) % 2**32)
+    evader, pursuers = _degenerate_states(kind, 60, n_pursuers, rng)
+    with np.errstate(all="raise"):
+        area, centroid = voronoi_centroid(evader, pursuers, R, n_boundary)
+    expected = _reference(evader, pursuers, n_boundary)
+    atol, rtol = (1e-5, 1e-7) if kind == "nearly_coincident" else (1e-6, 1e-9)
+    for b, (ref_area, ref_centroid) in enumerate(expected):
+        assert area[b] == pytest.approx(ref_area, rel=rtol, abs=1e-9), (kind, b)
+        np.testing.assert_allclose(centroid[b], ref_centroid, atol=atol, err_msg=f"{kind} state {b}")
+
+
+def test_voronoi_centroid_matches_the_reference_over_thousands_of_random_states():
+    rng = np.random.default_rng(2026)
+    evader, pursuers = _degenerate_states("random", 2000, 3, rng)
+    evader[:500] *= (R - rng.uniform(0, 4, (500, 1))) / np.linalg.norm(evader[:500], axis=-1, keepdims=True)
+    area, centroid = voronoi_centroid(evader, pursuers, R, 64)
+    expected = _reference(evader, pursuers, 64)
+    np.testing.assert_allclose(area, [a for a, _ in expected], rtol=1e-9)
+    np.testing.assert_allclose(centroid, np.stack([c for _, c in expected]), atol=1e-6)
+    # The turn the evader takes from it (condition 3's evader, random headings).
+    config = make_config(3)
+    ctx = evader_context(config)
+    poses = np.concatenate([evader, rng.uniform(-np.pi, np.pi, (len(evader), 1))], axis=1)
+    turn = steer_towards(poses, centroid - evader, ctx)
+    ref_turn = steer_towards(poses, np.stack([c for _, c in expected]) - evader, ctx)
+    far = np.linalg.norm(centroid - evader, axis=-1) > 1.0
+    np.testing.assert_allclose(turn[far], ref_turn[far], atol=1e-4)
+
+
+def test_coincident_pursuers_give_the_single_pursuer_cell_and_a_continuous_turn():
+    """The issue's example: three pursuers on one point are one pursuer there."""
+    simulator = PursuitEvasionSimulator(make_config(3), n_arenas=1)
+    simulator.evader[0] = [-25.94755035, 29.05431379, 0.26050853]
+    p = [-16.02304876, -6.1850223, 0.0]
+    turns = []
+    for pursuers in (
+        [p, p, p],
+        [p, [p[0] + 1e-9, p[1], 0], [p[0], p[1] + 1e-9, 0]],
+        [p, p, [p[0], p[1] + 1e-9, 0]],
+        [p, [p[0] + 1e-3, p[1], 0], [p[0], p[1] + 1e-3, 0]],
+    ):
+        simulator.pursuers[0] = pursuers
+        turns.append(float(simulator.evader_turn()[0]))
+    assert turns == [-1.0, -1.0, -1.0, -1.0]
+    single = voronoi_centroid(simulator.evader[:, :2], np.array([[p[:2]]]), R, 64)
+    merged = voronoi_centroid(simulator.evader[:, :2], np.array([[p[:2]] * 3]), R, 64)
+    np.testing.assert_allclose(merged[1], single[1], atol=1e-9)
+
+
+def test_pursuer_on_the_evader_gives_a_finite_cell():
+    evader = np.array([[10.0, -5.0], [0.0, 0.0]])
+    pursuers = np.array([[[10.0, -5.0], [30.0, 0.0], [-20.0, 10.0]], [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]]])
+    with np.errstate(all="raise"):
+        area, centroid = voronoi_centroid(evader, pursuers, R, 64)
+    assert np.all(np.isfinite(centroid)) and np.all(area > 0)
+    for b, (ref_area, ref_centroid) in enumerate(_reference(evader, pursuers, 64)):
+        assert area[b] == pytest.approx(ref_area, rel=1e-9)
+        np.testing.assert_allclose(centroid[b], ref_centroid, atol=1e-6)

@@ -31,6 +31,7 @@ from pursuit_evasion.evaders import EVADERS
 from sb3_maddpg.common.policies import PursuerPolicy
 
 __all__ = [
+    "NEAR_WALL_M",
     "WILSON_Z95",
     "ConditionResult",
     "EpisodeOutcomes",
@@ -83,6 +84,7 @@ class EpisodeOutcomes:
     :param returns: ``[E]`` episode return of the team reward (per-step mean over pursuers, summed).
     :param dt: seconds per step.
     :param logs: per-episode logs (``pursuit_evasion.episode_log`` keys) when recorded, else ``None``.
+    :param wall_distance: ``[E]`` the evader's distance to the wall (m) at the episode's last step.
     """
 
     captured: np.ndarray
@@ -90,6 +92,11 @@ class EpisodeOutcomes:
     returns: np.ndarray
     dt: float
     logs: list[dict[str, np.ndarray]] | None = None
+    wall_distance: np.ndarray | None = None
+
+
+#: A capture this close to the wall (m) counts as "near the wall" (issue: the paper's captures in open space).
+NEAR_WALL_M = 10.0
 
 
 def _subset(simulator: PursuitEvasionSimulator, keep: np.ndarray) -> PursuitEvasionSimulator:
@@ -125,6 +132,7 @@ def _run_batch(
     captured = np.zeros(n, dtype=bool)
     steps = np.zeros(n, dtype=np.int64)
     returns = np.zeros(n)
+    wall_distance = np.zeros(n)
     active = np.arange(n)
     frames: dict[str, np.ndarray] = {}
     if record:
@@ -153,6 +161,7 @@ def _run_batch(
             finished = active[done]
             captured[finished] = result.terminated[done]
             steps[finished] = simulator.steps[done]
+            wall_distance[finished] = config.arena_radius - np.hypot(*simulator.evader[done, :2].T)
             keep = ~done
             active = active[keep]
             if active.size:
@@ -177,7 +186,9 @@ def _run_batch(
             )
             for j in range(n)
         ]
-    return EpisodeOutcomes(captured=captured, steps=steps, returns=returns, dt=config.dt, logs=logs)
+    return EpisodeOutcomes(
+        captured=captured, steps=steps, returns=returns, dt=config.dt, logs=logs, wall_distance=wall_distance
+    )
 
 
 def run_episodes(
@@ -218,6 +229,7 @@ def run_episodes(
         returns=np.concatenate([p.returns for p in parts]),
         dt=config.dt,
         logs=[log for p in parts for log in p.logs] if record else None,
+        wall_distance=np.concatenate([p.wall_distance for p in parts]),
     )
 
 
@@ -245,7 +257,10 @@ class ConditionResult:
     :param dt: step length (s).
     :param seed: base seed of the starts.
     :param wall_time_s: seconds the evaluation took.
-    :param episodes: per-episode ``captured`` and ``time_s`` lists.
+    :param near_wall_capture_share: share of the captures made with the evader within
+        :data:`NEAR_WALL_M` of the wall (``None`` without captures); the paper's "all captures we observed
+        occurred in open space" is a share near 0, evader positions uniform over the disc would give 26%.
+    :param episodes: per-episode ``captured``, ``time_s`` and ``wall_distance_m`` lists.
     """
 
     policy: str
@@ -268,6 +283,7 @@ class ConditionResult:
     dt: float
     seed: int
     wall_time_s: float
+    near_wall_capture_share: float | None
     episodes: dict[str, list[Any]] = field(default_factory=dict)
 
 
@@ -286,6 +302,14 @@ def summarize(
     n_captured = int(np.count_nonzero(outcomes.captured))
     times = np.round(outcomes.steps[outcomes.captured] * outcomes.dt, 6)
     low, high = wilson_interval(n_captured, n)
+    known = outcomes.wall_distance is not None and n_captured > 0
+    near_wall_share = float(np.mean(outcomes.wall_distance[outcomes.captured] < NEAR_WALL_M)) if known else None
+    episodes = {
+        "captured": outcomes.captured.astype(bool).tolist(),
+        "time_s": np.round(outcomes.steps * outcomes.dt, 6).tolist(),
+    }
+    if outcomes.wall_distance is not None:
+        episodes["wall_distance_m"] = np.round(outcomes.wall_distance, 3).tolist()
     return ConditionResult(
         policy=policy,
         condition=condition,
@@ -307,10 +331,8 @@ def summarize(
         dt=config.dt,
         seed=seed,
         wall_time_s=wall_time_s,
-        episodes={
-            "captured": outcomes.captured.astype(bool).tolist(),
-            "time_s": np.round(outcomes.steps * outcomes.dt, 6).tolist(),
-        },
+        near_wall_capture_share=near_wall_share,
+        episodes=episodes,
     )
 
 
@@ -410,7 +432,7 @@ def results_markdown(rows: Sequence[ConditionResult]) -> str:
         "95% CI (%)",
         "t_a (s)",
     ]
-    header += ["median t (s)", "captured / episodes"]
+    header += ["median t (s)", "captured / episodes", f"captures < {NEAR_WALL_M:g} m from wall (%)"]
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     for row in rows:
         low, high = row.capture_rate_ci95
@@ -426,6 +448,7 @@ def results_markdown(rows: Sequence[ConditionResult]) -> str:
             _fmt_time(row.mean_time_to_capture_s),
             _fmt_time(row.median_time_to_capture_s),
             f"{row.n_captured} / {row.n_episodes}",
+            "-" if row.near_wall_capture_share is None else f"{100 * row.near_wall_capture_share:.1f}",
         ]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
