@@ -10,6 +10,11 @@ from pursuit_evasion import PursuitEvasionEnv, PursuitEvasionParallelEnv, Pursui
 
 @pytest.mark.parametrize("reward", ["encircle", "standard"])
 def test_same_trajectories_as_dummy_vec_env(reward):
+    """The batched front and a DummyVecEnv of single envs give the same observations, rewards and resets.
+
+    Both fronts wrap the same simulator core, so this checks the fronts' translation of its arrays (batching,
+    seeding, auto-reset, infos), not the physics or the reward: it would still pass with the reward's sign
+    flipped in the core. The reward itself is tested in test_rewards.py, the physics in test_dynamics.py."""
     n = 5
     kwargs = {"reward": reward, "max_steps": 40, "condition": 2}
     batched = PursuitEvasionVecEnv(n, **kwargs)
@@ -65,6 +70,8 @@ def test_vec_env_checks_actions_and_attributes():
 
 
 def test_parallel_env_api_and_state():
+    """PettingZoo's API test, and the parallel front against the Gymnasium front on the same core (a front
+    parity check: like the VecEnv one above it cannot see a wrong reward or physics in the shared core)."""
     from pettingzoo.test import parallel_api_test
 
     parallel_api_test(PursuitEvasionParallelEnv(max_steps=60), num_cycles=100)
