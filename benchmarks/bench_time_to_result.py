@@ -1,0 +1,89 @@
+"""Time to result: train from scratch and report when a periodic 100-episode condition-3 evaluation against the
+full-strength evader first reaches the paper's 93.2% (Table 3, condition 3).
+
+For each seed the script trains ``CONFIG`` with ``sb3-maddpg train``'s own machinery (``--eval-freq`` env steps
+between evaluations, 100 episodes each) and reads the run's summary.csv: the first evaluation at or above the
+target gives the wall minutes (training and the evaluations before it, as a user waits for them), the env steps
+and the gradient steps. ``--from-runs`` reads existing run directories instead of training (the study's runs).
+It prints one line per seed and the median.
+
+Run: python benchmarks/bench_time_to_result.py zoo_configs/encircle_study/body.yml --seeds 0 1 2
+     python benchmarks/bench_time_to_result.py --from-runs runs/study/body-s0 runs/study/body-s1
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import statistics
+from pathlib import Path
+
+import yaml
+
+TARGET = 0.932
+
+
+def time_to_result(run_dir: Path, target: float) -> dict:
+    """The first evaluation of ``run_dir`` at or above ``target``: wall minutes, env steps, gradient steps."""
+    entry = next(iter(yaml.safe_load((run_dir / "config.yml").read_text()).values()))
+    updates_per_env_step = entry.get("gradient_steps", 1) / (entry.get("n_envs", 1) * entry.get("train_freq", 1))
+    rows = list(csv.DictReader((run_dir / "summary.csv").open()))
+    for row in rows:
+        if row["eval_capture_rate"] and float(row["eval_capture_rate"]) >= target:
+            steps = int(row["timesteps"])
+            return {
+                "run": str(run_dir),
+                "reached": True,
+                "capture_rate": float(row["eval_capture_rate"]),
+                "wall_min": float(row["session_time_s"]) / 60,
+                "env_steps": steps,
+                "gradient_steps": int(steps * updates_per_env_step),
+            }
+    last = rows[-1] if rows else {}
+    return {
+        "run": str(run_dir),
+        "reached": False,
+        "best_capture_rate": max((float(r["eval_capture_rate"]) for r in rows if r["eval_capture_rate"]), default=0),
+        "wall_min": float(last.get("session_time_s", 0)) / 60,
+        "env_steps": int(last.get("timesteps", 0)),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("config", nargs="?", help="zoo-format YAML to train (its only entry)")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--eval-freq", type=int, default=37_500, help="env steps between evaluations")
+    parser.add_argument("--target", type=float, default=TARGET)
+    parser.add_argument("--runs-root", default="runs/time_to_result")
+    parser.add_argument("--from-runs", nargs="+", type=Path, help="read these run directories instead of training")
+    args = parser.parse_args()
+    if args.from_runs:
+        run_dirs = args.from_runs
+    else:
+        if args.config is None:
+            parser.error("give a CONFIG to train, or --from-runs RUN_DIR ...")
+        from sb3_maddpg.common.training import TrainOptions, start_training
+
+        run_dirs = []
+        for seed in args.seeds:
+            run_dir = Path(args.runs_root) / f"{Path(args.config).stem}-s{seed}"
+            options = TrainOptions(
+                config=args.config, seed=seed, run_dir=str(run_dir), eval_freq=args.eval_freq, eval_episodes=100
+            )
+            start_training(options)
+            run_dirs.append(run_dir)
+    results = [time_to_result(Path(d), args.target) for d in run_dirs]
+    for result in results:
+        print(json.dumps(result))
+    reached = [r for r in results if r["reached"]]
+    print(
+        f"target {100 * args.target:.1f}% reached in {len(reached)} of {len(results)} runs; median wall minutes "
+        f"over all runs (unreached: their whole run, a lower bound): "
+        f"{statistics.median(r['wall_min'] for r in results):.1f}"
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,34 @@
+"""benchmarks/bench_time_to_result.py reads a run's summary the way the docs say (a fabricated run)."""
+
+import importlib.util
+from pathlib import Path
+
+SCRIPT = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_time_to_result.py"
+
+
+def _module():
+    spec = importlib.util.spec_from_file_location("bench_time_to_result", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _run(tmp_path, rates):
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "config.yml").write_text("PursuitEvasion-Encircle-C3-v0:\n  n_envs: 8\n  gradient_steps: 2\n  train_freq: 1\n")
+    lines = ["timesteps,session_time_s,eval_capture_rate"]
+    lines += [f"{37500 * (k + 1)},{600 * (k + 1)},{rate}" for k, rate in enumerate(rates)]
+    (run / "summary.csv").write_text("\n".join(lines) + "\n")
+    return run
+
+
+def test_first_evaluation_at_the_target_gives_minutes_steps_and_updates(tmp_path):
+    result = _module().time_to_result(_run(tmp_path, [0.2, 0.931, 0.94, 0.5]), 0.932)
+    assert result["reached"] and result["env_steps"] == 112500 and result["gradient_steps"] == 28125
+    assert result["wall_min"] == 30.0 and result["capture_rate"] == 0.94
+
+
+def test_a_run_that_never_reaches_the_target_says_so(tmp_path):
+    result = _module().time_to_result(_run(tmp_path, [0.2, 0.5]), 0.932)
+    assert not result["reached"] and result["best_capture_rate"] == 0.5 and result["env_steps"] == 75000
