@@ -16,7 +16,8 @@ def _module():
 def _run(tmp_path, rates):
     run = tmp_path / "run"
     run.mkdir()
-    (run / "config.yml").write_text("PursuitEvasion-Encircle-C3-v0:\n  n_envs: 8\n  gradient_steps: 2\n  train_freq: 1\n")
+    entry = "PursuitEvasion-Encircle-C3-v0:\n  n_envs: 8\n  gradient_steps: 2\n  train_freq: 1\n"
+    (run / "config.yml").write_text(entry)
     lines = ["timesteps,session_time_s,eval_capture_rate"]
     lines += [f"{37500 * (k + 1)},{600 * (k + 1)},{rate}" for k, rate in enumerate(rates)]
     (run / "summary.csv").write_text("\n".join(lines) + "\n")
