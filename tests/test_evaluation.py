@@ -232,3 +232,26 @@ def test_near_wall_capture_share_counts_captures_within_ten_metres_of_the_wall()
         EpisodeOutcomes(np.zeros(2, bool), np.full(2, 9), np.zeros(2), 0.1), make_config(1), "p", 1, "encircle", "v", 0
     )
     assert none.near_wall_capture_share is None
+
+
+def test_shared_actor_on_the_body_observation_drives_any_number_of_pursuers(tmp_path):
+    from sb3_maddpg import MADDPG
+
+    env = PursuitEvasionVecEnv(n_envs=1, seed=0, observation="body")
+    kwargs = {"net_arch": [8], "share_actor": True, "append_agent_id": False}
+    MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs=kwargs, seed=0).save(tmp_path / "body.zip")
+    policy = load_pursuer_policy(tmp_path / "body.zip")
+    assert policy.observation == "body" and policy.drives_any_number
+    five = evaluate_policy_on_condition(policy, 3, n_episodes=2, max_steps=20, n_pursuers=5)
+    assert five.n_episodes == 2
+    # Each row gets the shared actor's action on that row alone: the 3-pursuer path agrees with it.
+    obs = observe("body", *(x[None] for x in sample_start(np.random.default_rng(2), make_config(1))), make_config(1))
+    np.testing.assert_allclose(
+        policy.act(obs, None, None, make_config(1)),
+        policy.policy.agent_action(0, obs[0]).reshape(1, 3),
+        atol=1e-6,
+    )
+    # A model with one actor per pursuer does not.
+    MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs={"net_arch": [8]}, seed=0).save(tmp_path / "own.zip")
+    with pytest.raises(ValueError, match="the model controls 3 pursuers, the scenario has 5"):
+        evaluate_policy_on_condition(load_pursuer_policy(tmp_path / "own.zip"), 3, n_episodes=1, n_pursuers=5)

@@ -199,11 +199,31 @@ class ModelPursuerPolicy:
     def act(
         self, observations: np.ndarray, pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig
     ) -> np.ndarray:
-        """Deterministic actions ``[B, N]``; actor ``i`` sees only row ``i`` of the observations."""
+        """Deterministic actions ``[B, N]``; actor ``i`` sees only row ``i`` of the observations.
+
+        A model whose pursuers share one actor (without an agent index) and read an N-independent observation
+        (``"body"``) drives any number of pursuers: that actor runs on every row.
+        """
         if config.n_pursuers != self.n_pursuers:
-            raise ValueError(f"the model controls {self.n_pursuers} pursuers, the scenario has {config.n_pursuers}")
+            if not self.drives_any_number:
+                raise ValueError(
+                    f"the model controls {self.n_pursuers} pursuers, the scenario has {config.n_pursuers} (only a "
+                    "shared actor without agent index on the 'body' observation drives another number)"
+                )
+            obs = np.asarray(observations, dtype=np.float32)
+            if self.normalizer is not None:
+                obs = self.normalizer(obs)
+            rows = self.policy.agent_action(0, obs.reshape(-1, obs.shape[-1]))
+            return np.asarray(rows, dtype=np.float64).reshape(obs.shape[0], obs.shape[1])
         actions, _ = self.predict(observations, deterministic=True)
         return np.asarray(actions, dtype=np.float64).reshape(observations.shape[0], self.n_pursuers)
+
+    @property
+    def drives_any_number(self) -> bool:
+        """Whether the model can drive a number of pursuers other than the one it was trained with."""
+        actor = getattr(self.policy, "actor", None)
+        shared = getattr(actor, "share_parameters", False) and not getattr(actor, "id_dim", 1)
+        return bool(shared) and self.observation == "body"
 
     def predict(
         self,
