@@ -28,10 +28,17 @@ def test_shipped_agent_loads_and_matches_its_table(agent):
     np.testing.assert_allclose(policy.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0])
     table = json.loads((agent / "evaluation.json").read_text())
     rows = table["results"] if isinstance(table, dict) else table
-    row = next(r for r in rows if r["policy"] in ("model", agent.name) and r["condition"] == 1)
-    # 50 of the table's 500 condition-1 episodes (same seed, so the same starts): the rate must agree.
-    result = evaluate_policy_on_condition(load_pursuer_policy(agent / "model.zip"), condition=1, n_episodes=50)
-    assert abs(result.capture_rate - row["capture_rate"]) <= 0.1
+    # The first 50 of the table's 500 episodes (same seed, so the same starts) end exactly as the table says:
+    # the same outcome at the same step (episodes are independent of the batch they run in; tests/
+    # test_batch_independence.py). Condition 1 always, condition 3 where the agent captures (fast to run).
+    policy = load_pursuer_policy(agent / "model.zip")
+    for condition in (1, 3):
+        row = next(r for r in rows if r["policy"] in ("model", agent.name) and r["condition"] == condition)
+        if condition == 3 and row["capture_rate"] < 0.9:
+            continue
+        result = evaluate_policy_on_condition(policy, condition=condition, n_episodes=50)
+        assert result.episodes["captured"] == row["episodes"]["captured"][:50], condition
+        assert result.episodes["time_s"] == row["episodes"]["time_s"][:50], condition
 
 
 @pytest.mark.parametrize("agent", SHIPPED, ids=lambda p: p.name)
