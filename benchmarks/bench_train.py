@@ -54,15 +54,14 @@ def builders(warmup: int) -> dict[str, Callable[[], BaseAlgorithm]]:
     common["policy_kwargs"] = {"net_arch": NET_ARCH}
     one = {**common, "gradient_steps": 1}
     arenas = {**common, "gradient_steps": N_ARENAS}
-    fast = {"actor_update": "with_critic", "matmul_precision": "bf16"}
+    fast = {"matmul_precision": "bf16"}
     return {
         BASELINE: lambda: TD3("MlpPolicy", make_env(), **one),
         "MADDPG (3 agents), 1 env": lambda: MADDPG("MlpPolicy", make_env(), **one),
-        "MADDPG, gradients=autograd, 1 env": lambda: MADDPG("MlpPolicy", make_env(), gradients="autograd", **one),
-        "MADDPG, with_critic + bf16, 1 env": lambda: MADDPG("MlpPolicy", make_env(), **fast, **one),
+        "MADDPG, bf16, 1 env": lambda: MADDPG("MlpPolicy", make_env(), **fast, **one),
         f"SB3 TD3 (1 agent), {N_ARENAS} arenas": lambda: TD3("MlpPolicy", make_arenas(), **arenas),
         f"MADDPG (3 agents), {N_ARENAS} arenas": lambda: MADDPG("MlpPolicy", make_arenas(), **arenas),
-        f"MADDPG, with_critic + bf16, {N_ARENAS} arenas": lambda: MADDPG("MlpPolicy", make_arenas(), **fast, **arenas),
+        f"MADDPG, bf16, {N_ARENAS} arenas": lambda: MADDPG("MlpPolicy", make_arenas(), **fast, **arenas),
     }
 
 
@@ -88,7 +87,7 @@ def update_floor_seconds(model: MADDPG, repeats: int = 200) -> dict[str, float]:
     """
     policy = copy.deepcopy(model.policy)
     critic, actor, batch = policy.critic, policy.actor, 256
-    n, ad = model.n_agents, model.agent_act_dim
+    n = model.n_agents
     c1, c2, c3 = critic.layers  # obs -> 256, (256 + joint action) -> 128, 128 -> 1
     assert c2.extra_weight is not None
     a_layers = list(actor.layers)
@@ -100,17 +99,17 @@ def update_floor_seconds(model: MADDPG, repeats: int = 200) -> dict[str, float]:
     joint_obs, joint_act = rand(batch, c1.in_features), rand(batch, c2.extra_features)
     a_inputs = [rand(n, batch, layer.in_features) for layer in a_layers]
     a_grads = [rand(n, batch, layer.out_features) for layer in a_layers]
-    h1, g2, own = rand(n, batch, c1.out_features), rand(n, batch, c2.out_features), rand(n, batch, ad)
-    w_own = c2.extra_weight[:, :ad].detach()
+    h1, g2 = rand(n, batch, c1.out_features), rand(n, batch, c2.out_features)
+    per_agent_joint_act = rand(n, batch, c2.extra_features)  # row i: mu_i(o_i) in the buffer's joint action
 
     def matmuls() -> None:
         for _ in range(2):  # target actors; the actors in the actor update
             for layer, x in zip(a_layers, a_inputs, strict=True):
                 th.bmm(x, layer.weight)
-        for _ in range(3):  # target critics; critics; observation part again with updated weights (actor update)
+        for k in range(3):  # target critics; critics; critics again with updated weights (actor update)
             th.matmul(joint_obs, c1.weight)
             th.bmm(h1, c2.weight)
-            th.matmul(joint_act, c2.extra_weight)
+            th.bmm(per_agent_joint_act, c2.extra_weight) if k == 2 else th.matmul(joint_act, c2.extra_weight)
             th.bmm(g2, c3.weight)
         # critic backward: weight gradients of the layers and the action block, input gradient of layer 2
         th.bmm(g2.transpose(1, 2), g2[:, :, :1])
@@ -118,9 +117,8 @@ def update_floor_seconds(model: MADDPG, repeats: int = 200) -> dict[str, float]:
         th.matmul(joint_act.T, g2)
         th.bmm(g2, c2.weight.transpose(1, 2))
         th.matmul(joint_obs.T, h1)
-        # actor update: own-action term and its gradient, then the actors' backward
-        th.bmm(own, w_own)
-        th.bmm(g2, w_own.transpose(1, 2))
+        # actor update: the gradient with respect to the joint action, then the actors' backward
+        th.bmm(g2, c2.extra_weight.transpose(1, 2))
         for k in range(len(a_layers) - 1, -1, -1):
             th.bmm(a_inputs[k].transpose(1, 2), a_grads[k])
             if k > 0:

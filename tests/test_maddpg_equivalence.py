@@ -34,6 +34,8 @@ CONFIGS = {
     "local_shared": {"critic_input": "local", "share_critic": True},
     "matd3": {"n_critics": 2},
     "matd3_shared": {"n_critics": 2, "share_critic": True, "share_actor": True},
+    "layer_norm": {"layer_norm": True},
+    "layer_norm_shared_matd3": {"layer_norm": True, "n_critics": 2, "share_critic": True, "share_actor": True},
 }
 
 
@@ -49,10 +51,14 @@ def make_model(policy_kwargs: dict, **kwargs: Any) -> MADDPG:
         **kwargs,
     )
     model.policy.double()
-    # make the targets differ from the online networks, as they do after some training
     with th.no_grad():
+        # make the targets differ from the online networks, as they do after some training
         for p in [*model.policy.actor_target.parameters(), *model.policy.critic_target.parameters()]:
             p.add_(0.1 * th.randn_like(p))
+        # and the LayerNorms' scales and shifts differ from 1 and 0 (and from member to member)
+        for net in (model.policy.actor, model.policy.critic):
+            for p in net.norms.parameters():
+                p.add_(0.3 * th.randn_like(p))
     return model
 
 
@@ -82,8 +88,16 @@ class LoopReference:
             x = th.cat([x, F.one_hot(th.tensor(agent), self.n).to(x).expand(x.shape[0], -1)], dim=1)
         for k, layer in enumerate(net.layers):
             x = x @ layer.weight[member] + layer.bias[member, 0]
-            x = th.tanh(x) if k == len(net.layers) - 1 else th.relu(x)
+            x = th.tanh(x) if k == len(net.layers) - 1 else th.relu(self.layer_norm(net, k, member, x))
         return x
+
+    @staticmethod
+    def layer_norm(net: MultiAgentActor | MultiAgentCritic, k: int, member: int, x: th.Tensor) -> th.Tensor:
+        if not net.norms:
+            return x
+        norm = net.norms[k]
+        mean, var = x.mean(dim=1, keepdim=True), x.var(dim=1, unbiased=False, keepdim=True)
+        return (x - mean) / th.sqrt(var + 1e-5) * norm.weight[member, 0] + norm.bias[member, 0]
 
     def joint_action(self, net: MultiAgentActor, obs: th.Tensor) -> th.Tensor:
         return th.cat([self.actor(net, j, obs[:, j]) for j in range(self.n)], dim=1)
@@ -107,7 +121,7 @@ class LoopReference:
                 inp, weight = x, layer.weight[member]
             x = inp @ weight + layer.bias[member, 0]
             if k != len(net.layers) - 1:
-                x = th.relu(x)
+                x = th.relu(self.layer_norm(net, k, member, x))
         return x[:, 0]
 
     def critic_losses(self, data: ReplayBufferSamples, target_noise: th.Tensor | None) -> th.Tensor:
@@ -167,8 +181,10 @@ def test_critic_loss_and_gradients_match_loop(name: str) -> None:
     params = list(model.policy.critic.parameters())
 
     th.manual_seed(5)
-    total, per_agent, _, _ = model.critic_loss(data)
+    per_agent, current_q = model.critic_loss(data)
+    total = per_agent.sum()
     stacked_grads = grads(total, params)
+    assert current_q.shape == (model.policy.critic.n_critics, N_AGENTS, BATCH)
 
     noise = None
     if smoothing:
@@ -184,102 +200,32 @@ def test_critic_loss_and_gradients_match_loop(name: str) -> None:
         assert_close(g_stacked, g_loop)
 
 
-@pytest.mark.parametrize("name", sorted([*CONFIGS, "tanh"]))
-def test_explicit_critic_gradients_match_loop(name: str) -> None:
-    """The chain rule written out (``set_critic_gradients``) gives the loop's losses and gradients (and
-    autograd's, which is the reference for tanh: the loop hard-codes ReLU)."""
-    config = {"activation_fn": th.nn.Tanh} if name == "tanh" else CONFIGS[name]
-    smoothing = {"target_policy_noise": 0.3, "target_noise_clip": 0.4} if "matd3" in name else {}
-    model = make_model(config, **smoothing)
-    assert model.uses_explicit_gradients
-    data = random_batch(seed=4)
-    params = list(model.policy.critic.parameters())
-
-    th.manual_seed(5)
-    per_agent, q_mean, base = model.set_critic_gradients(data)
-    explicit_grads = [p.grad for p in params]
-    assert all(g is not None for g in explicit_grads)
-
-    noise = None
-    if smoothing:
-        th.manual_seed(5)
-        noise = th.randn(BATCH, N_AGENTS * 2, dtype=th.float64).mul(0.3).clamp(-0.4, 0.4)
-    if name != "tanh":
-        loop = LoopReference(model).critic_losses(data, noise)
-        loop_grads = grads(loop.sum(), params)
-        assert_close(per_agent, loop)
-        for g_explicit, g_loop in zip(explicit_grads, loop_grads, strict=True):
-            assert g_explicit.shape == g_loop.shape
-            assert_close(g_explicit, g_loop)
-    # the losses, gradients, statistics and reusable base are those of the autograd path
-    th.manual_seed(5)
-    total, per_agent_autograd, q_mean_autograd, base_autograd = model.critic_loss(data)
-    assert_close(per_agent, per_agent_autograd)
-    for g_explicit, g_autograd in zip(explicit_grads, grads(total, params), strict=True):
-        assert g_autograd.abs().sum() > 0
-        assert_close(g_explicit, g_autograd)
-    assert_close(q_mean, q_mean_autograd)
-    assert_close(base, base_autograd)
-
-
-@pytest.mark.parametrize("name", sorted([*CONFIGS, "tanh"]))
-def test_explicit_actor_gradients_match_loop(name: str) -> None:
-    """``set_actor_gradients`` (own-action correction of the action layer, chain rule written out) gives the
-    loop's actor losses and gradients, with the critics' base recomputed or reused."""
-    config = {"activation_fn": th.nn.Tanh} if name == "tanh" else CONFIGS[name]
-    model = make_model(config)
-    data = random_batch(seed=6)
-    params = list(model.policy.actor.parameters())
-    total, per_agent_autograd = model.actor_loss(data)
-    reference_grads = grads(total, params)
-    if name != "tanh":
-        loop = LoopReference(model).actor_losses(data)
-        assert_close(per_agent_autograd, loop)
-        for g_autograd, g_loop in zip(reference_grads, grads(loop.sum(), params), strict=True):
-            assert_close(g_autograd, g_loop)
-    _, _, _, base = model.critic_loss(data)
-    for critic_base in (None, base.detach()):
-        per_agent = model.set_actor_gradients(data, critic_base)
-        assert_close(per_agent, per_agent_autograd)
-        for p, g_ref in zip(params, reference_grads, strict=True):
-            assert g_ref.abs().sum() > 0
-            assert p.grad is not None and p.grad.shape == p.shape
-            assert_close(p.grad, g_ref)
-
-
 @pytest.mark.parametrize("name", ["maddpg", "shared", "local_critics", "matd3"])
-def test_action_l2_penalty_in_both_gradient_paths(name: str) -> None:
-    """``action_l2`` adds ``action_l2 * mean(mu_i^2)`` to agent i's loss; explicit and autograd agree."""
+def test_action_l2_penalty(name: str) -> None:
+    """``action_l2`` adds ``action_l2 * mean(mu_i^2)`` to agent i's loss."""
     model = make_model(CONFIGS[name], action_l2=0.5)
     data = random_batch(seed=7)
     params = list(model.policy.actor.parameters())
-    total, per_agent = model.actor_loss(data)
+    per_agent = model.actor_loss(data)
     loop = LoopReference(model)
     own = th.stack([loop.actor(model.policy.actor, i, data.observations[:, i]) for i in range(N_AGENTS)])
     expected = loop.actor_losses(data) + 0.5 * own.square().mean(dim=(1, 2))
     assert_close(per_agent, expected)
-    reference_grads = grads(expected.sum(), params)
-    for g_autograd, g_ref in zip(grads(total, params), reference_grads, strict=True):
-        assert_close(g_autograd, g_ref)
-    assert_close(model.set_actor_gradients(data), expected)
-    for p, g_ref in zip(params, reference_grads, strict=True):
-        assert_close(p.grad, g_ref)
+    for g_stacked, g_ref in zip(grads(per_agent.sum(), params), grads(expected.sum(), params), strict=True):
+        assert_close(g_stacked, g_ref)
     with pytest.raises(ValueError, match="action_l2 must be a number >= 0.0, got -1"):
         make_model({}, action_l2=-1)
 
 
-def test_explicit_gradients_need_a_known_activation() -> None:
+def test_any_activation_trains() -> None:
+    """Autograd is the only gradient path: any activation works (ELU here, SiLU through ``activate``'s fallback)."""
     env = MultiAgentNavigationEnv(n_agents=N_AGENTS)
-    kwargs = {"policy_kwargs": {"net_arch": [8], "activation_fn": th.nn.ELU}, "buffer_size": 10}
-    assert not MADDPG("MlpPolicy", env, **kwargs).uses_explicit_gradients  # "auto" falls back to autograd
-    with pytest.raises(ValueError, match="gradients='explicit' needs a critic activation in"):
-        MADDPG("MlpPolicy", env, gradients="explicit", **kwargs)
-    with pytest.raises(ValueError, match="gradients must be one of"):
-        MADDPG("MlpPolicy", env, gradients="manual", buffer_size=10)
-    model = MADDPG("MlpPolicy", env, gradients="autograd", buffer_size=10)
-    assert not model.uses_explicit_gradients
-    with pytest.raises(ValueError, match="explicit gradients support the activations"):
-        MADDPG("MlpPolicy", env, **kwargs).critic.parameter_gradients(None, th.zeros(1))  # type: ignore[arg-type]
+    for activation in (th.nn.ELU, th.nn.SiLU):
+        kwargs = {"net_arch": [8], "activation_fn": activation}
+        model = MADDPG("MlpPolicy", env, buffer_size=100, learning_starts=20, batch_size=8, policy_kwargs=kwargs)
+        before = [p.detach().clone() for p in model.policy.actor.parameters()]
+        model.learn(30)
+        assert all(not th.equal(b, p) for b, p in zip(before, model.policy.actor.parameters(), strict=True))
 
 
 @pytest.mark.parametrize("name", sorted(CONFIGS))
@@ -287,8 +233,8 @@ def test_actor_loss_and_gradients_match_loop(name: str) -> None:
     model = make_model(CONFIGS[name])
     data = random_batch(seed=1)
     params = list(model.policy.actor.parameters())
-    total, per_agent = model.actor_loss(data)
-    stacked_grads = grads(total, params)
+    per_agent = model.actor_loss(data)
+    stacked_grads = grads(per_agent.sum(), params)
     loop = LoopReference(model).actor_losses(data)
     loop_grads = grads(loop.sum(), params)
     assert_close(per_agent, loop)
@@ -296,16 +242,11 @@ def test_actor_loss_and_gradients_match_loop(name: str) -> None:
         assert g_loop.abs().sum() > 0
         assert_close(g_stacked, g_loop)
 
-    # the "with_critic" path (reusing the critic's forward pass) gives the same loss and actor gradients
-    _, _, _, base = model.critic_loss(data)
-    total_reuse, per_agent_reuse = model.actor_loss(data, critic_base=base)
-    assert_close(per_agent_reuse, loop)
-    critic_params = list(model.policy.critic.parameters())
-    reuse_grads = th.autograd.grad(total_reuse, params + critic_params, allow_unused=True)
-    for g_reuse, g_loop in zip(reuse_grads[: len(params)], loop_grads, strict=True):
-        assert_close(g_reuse, g_loop)
-    # ... and sends no gradient to the critics
-    assert all(g is None for g in reuse_grads[len(params) :])
+    # the backward pass of train() reaches the actors only
+    model.actor_loss(data).sum().backward(inputs=model._actor_params)
+    assert all(p.grad is None for p in model.policy.critic.parameters())
+    for p, g_loop in zip(params, loop_grads, strict=True):
+        assert_close(p.grad, g_loop)
 
 
 def test_each_actor_gets_only_its_own_objective() -> None:
@@ -313,23 +254,20 @@ def test_each_actor_gets_only_its_own_objective() -> None:
     model = make_model({})
     data = random_batch(seed=2)
     params = list(model.policy.actor.parameters())
-    before = grads(model.actor_loss(data)[0], params)
+    before = grads(model.actor_loss(data).sum(), params)
     with th.no_grad():
         for layer in model.policy.critic.layers:
             layer.weight[2].mul_(3.0)
-    after = grads(model.actor_loss(data)[0], params)
+    after = grads(model.actor_loss(data).sum(), params)
     for g0, g1 in zip(before, after, strict=True):
         assert_close(g0[:2], g1[:2])
         assert (g0[2] - g1[2]).abs().max() > 1e-6
 
 
-@pytest.mark.parametrize("gradients", ["explicit", "autograd"])
-@pytest.mark.parametrize("actor_update", ["after_critic", "with_critic"])
-def test_one_train_step_matches_loop_update(actor_update: str, gradients: str) -> None:
+@pytest.mark.parametrize("name", ["maddpg", "layer_norm_shared_matd3"])
+def test_one_train_step_matches_loop_update(name: str) -> None:
     """A full gradient step (critic, then actor, targets every step) equals the loop update with Adam."""
-    model = make_model(
-        {}, actor_update=actor_update, gradients=gradients, tau=0.2, target_update_interval=1, learning_starts=0
-    )
+    model = make_model(CONFIGS[name], tau=0.2, target_update_interval=1, learning_starts=0)
     data = random_batch(seed=3)
     reference = copy.deepcopy(model.policy)
     ref_model = copy.copy(model)
@@ -345,18 +283,11 @@ def test_one_train_step_matches_loop_update(actor_update: str, gradients: str) -
     # the same step written agent by agent
     actor_opt = th.optim.Adam(reference.actor.parameters(), lr=model.lr_schedule(1.0))
     critic_opt = th.optim.Adam(reference.critic.parameters(), lr=model.critic_lr_schedule(1.0))
-    if actor_update == "with_critic":
-        actor_loss = ref.actor_losses(data).sum()
-        actor_grads = th.autograd.grad(actor_loss, list(reference.actor.parameters()))
     critic_opt.zero_grad()
     ref.critic_losses(data, None).sum().backward()
     critic_opt.step()
     actor_opt.zero_grad()
-    if actor_update == "with_critic":
-        for p, g in zip(reference.actor.parameters(), actor_grads, strict=True):
-            p.grad = g
-    else:
-        ref.actor_losses(data).sum().backward()
+    ref.actor_losses(data).sum().backward()
     actor_opt.step()
     with th.no_grad():
         for online, target in [(reference.actor, reference.actor_target), (reference.critic, reference.critic_target)]:

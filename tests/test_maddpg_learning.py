@@ -40,11 +40,9 @@ def play(model: MADDPG) -> tuple[float, float]:
     return r0 + r1, float((first[0] + 1) / 2)
 
 
-def train_game(critic_input: str) -> MADDPG:
-    model = MADDPG(
-        "MlpPolicy", CommitmentGameEnv(), policy_kwargs={**GAME_NETS, "critic_input": critic_input}, **GAME_KWARGS
-    )
-    return model.learn(GAME_STEPS)
+def train_game(critic_input: str, **policy_kwargs: object) -> MADDPG:
+    policy_kwargs = {**GAME_NETS, "critic_input": critic_input, **policy_kwargs}
+    return MADDPG("MlpPolicy", CommitmentGameEnv(), policy_kwargs=policy_kwargs, **GAME_KWARGS).learn(GAME_STEPS)
 
 
 def test_untrained_policy_is_far_from_the_optimum() -> None:
@@ -53,8 +51,9 @@ def test_untrained_policy_is_far_from_the_optimum() -> None:
     assert ret < 0.9
 
 
-def test_central_critic_finds_the_commitment_optimum() -> None:
-    ret, commitment = play(train_game("joint"))
+@pytest.mark.parametrize("layer_norm", [False, "critic"])
+def test_central_critic_finds_the_commitment_optimum(layer_norm: bool | str) -> None:
+    ret, commitment = play(train_game("joint", layer_norm=layer_norm))
     assert ret >= 0.9, f"MADDPG return {ret:.3f} (commitment {commitment:.2f}); the optimum is 1.0"
     assert commitment >= 0.8
 

@@ -94,8 +94,10 @@ def test_bad_spaces_and_arguments_are_named() -> None:
         MADDPG("MlpPolicy", nav_env(), target_update_interval=0)
     with pytest.raises(ValueError, match="action_noise must be"):
         MADDPG("MlpPolicy", nav_env(), action_noise="gaussian")
-    with pytest.raises(ValueError, match="actor_update must be one of"):
-        MADDPG("MlpPolicy", nav_env(), actor_update="before")
+    with pytest.raises(TypeError, match="unexpected keyword argument 'actor_update'"):
+        MADDPG("MlpPolicy", nav_env(), actor_update="with_critic")  # removed (see REMOVED_PARAMETERS)
+    with pytest.raises(ValueError, match=r"layer_norm must be one of \[False, True, 'actor', 'critic'\], got 'qf'"):
+        MADDPG("MlpPolicy", nav_env(), policy_kwargs={"layer_norm": "qf"})
     with pytest.raises(ValueError, match="replay_buffer_class must be MultiAgentReplayBuffer"):
         from stable_baselines3.common.buffers import ReplayBuffer
 
@@ -299,16 +301,66 @@ def test_warmup_policy_acts_until_learning_starts_and_is_not_saved(tmp_path: Pat
 
 
 def test_update_options_survive_save_load(tmp_path: Path) -> None:
-    model = tiny_model(nav_env(), gradients="autograd", matmul_precision="bf16", actor_update="with_critic")
+    model = tiny_model(nav_env(), matmul_precision="bf16")
     model.save(tmp_path / "m.zip")
     loaded = MADDPG.load(tmp_path / "m.zip", env=nav_env())
-    assert (loaded.gradients, loaded.matmul_precision, loaded.actor_update) == ("autograd", "bf16", "with_critic")
-    assert not loaded.uses_explicit_gradients
+    assert loaded.matmul_precision == "bf16"
     loaded.learn(30, reset_num_timesteps=False)
-    # a zip saved before these options existed loads with the defaults
-    del loaded.__dict__["gradients"], loaded.__dict__["matmul_precision"]
-    assert loaded.uses_explicit_gradients
+    # a zip saved before the option existed loads with the default
+    del loaded.__dict__["matmul_precision"]
     loaded.learn(10, reset_num_timesteps=False)
+
+
+@pytest.mark.parametrize("layer_norm", [True, "actor", "critic"])
+def test_layer_norm_shapes_gradients_and_save_load(tmp_path: Path, layer_norm: bool | str) -> None:
+    env = nav_env(n_agents=3)
+    model = tiny_model(env, policy_kwargs={**TINY, "layer_norm": layer_norm}, learning_starts=20)
+    actor, critic = model.policy.actor, model.policy.critic
+    in_actor, in_critic = layer_norm in (True, "actor"), layer_norm in (True, "critic")
+    # one LayerNorm per hidden layer and agent (net_arch pi=[16], qf=[32, 16]), after the layer, shape [N, 1, size]
+    assert [tuple(n.weight.shape) for n in actor.norms] == ([(3, 1, 16)] if in_actor else [])
+    assert [tuple(n.bias.shape) for n in critic.norms] == ([(3, 1, 32), (3, 1, 16)] if in_critic else [])
+    norm_params = [*actor.norms.parameters(), *critic.norms.parameters()]
+    before = [p.detach().clone() for p in norm_params]
+    model.learn(60)
+    # gradients flow into every LayerNorm (each scale and shift moved), the targets carry them too
+    assert all(not th.equal(b, p) for b, p in zip(before, norm_params, strict=True))
+    keys = set(model.policy.state_dict())
+    assert {k for k in keys if "norms" in k} == {
+        f"{net}{target}.norms.{k}.{p}"
+        for net, n in (("actor", len(actor.norms)), ("critic", len(critic.norms)))
+        for target in ("", "_target")
+        for k in range(n)
+        for p in ("weight", "bias")
+    }
+    model.save(tmp_path / "ln.zip")
+    obs = env.reset(seed=2)[0]
+    loaded = MADDPG.load(tmp_path / "ln.zip", env=nav_env(n_agents=3))
+    np.testing.assert_array_equal(loaded.predict(obs)[0], model.predict(obs)[0])
+    policy = load_policy(tmp_path / "ln.zip")
+    assert policy.layer_norm == layer_norm
+    np.testing.assert_allclose(
+        np.concatenate([policy.agent_action(i, obs[i]) for i in range(3)]), model.predict(obs)[0], atol=1e-6
+    )
+    loaded.learn(20, reset_num_timesteps=False)
+
+
+def test_zips_with_removed_arguments_load(tmp_path: Path, recwarn: pytest.WarningsRecorder) -> None:
+    """``gradients`` and ``actor_update`` are gone: zips that hold them load, warning only where the saved value
+    asked for what no longer exists; the golden zip (``actor_update="after_critic"``) loads silently."""
+    model = MADDPG.load(DATA / "maddpg_golden_v1.zip")
+    assert not [w for w in recwarn if "no longer exists" in str(w.message)]
+    assert "actor_update" not in model.__dict__ and "gradients" not in model.__dict__
+    obs = np.array(json.loads((DATA / "maddpg_golden_v1.json").read_text())["observation"], dtype=np.float32)
+    _rewrite_data(DATA / "maddpg_golden_v1.zip", tmp_path / "old.zip", gradients="explicit", actor_update="with_critic")
+    with pytest.warns(UserWarning, match="saved with actor_update='with_critic', an option that no longer exists"):
+        old = MADDPG.load(tmp_path / "old.zip", env=nav_env(action_low=-0.5, action_high=np.array([1, 1, 2, 2, 3, 3])))
+    assert "actor_update" not in old.__dict__ and "gradients" not in old.__dict__
+    np.testing.assert_array_equal(old.predict(obs)[0], model.predict(obs)[0])
+    old.learn(20, reset_num_timesteps=False)
+    old.save(tmp_path / "resaved.zip")
+    with zipfile.ZipFile(tmp_path / "resaved.zip") as z:
+        assert not {"actor_update", "gradients"} & set(json.loads(z.read("data")))
 
 
 def test_load_policy_allocates_no_replay_buffer(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -460,7 +512,7 @@ def test_same_seed_same_parameters() -> None:
 def test_optional_configurations_train() -> None:
     variants = [
         {"policy_kwargs": {**TINY, "n_critics": 2}, "policy_delay": 2, "target_policy_noise": 0.2},
-        {"policy_kwargs": {**TINY, "share_actor": True, "share_critic": True}, "actor_update": "with_critic"},
+        {"policy_kwargs": {**TINY, "share_actor": True, "share_critic": True, "layer_norm": "critic"}},
         {"policy_kwargs": {"net_arch": [16, 16], "critic_input": "local"}, "train_freq": (1, "episode")},
         {"optimize_memory_usage": True, "replay_buffer_kwargs": {"handle_timeout_termination": False}},
     ]

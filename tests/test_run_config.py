@@ -122,7 +122,7 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
         ("PursuitEvasion-v0", {"env_kwargs": [1, 2]}, r"env_kwargs must be a mapping"),
         ("PursuitEvasion-v0", {"warmup_policy": "random"}, r"warmup_policy must be null or a scripted controller"),
         ("PursuitEvasion-v0", {"matmul_precision": "fp8"}, r"matmul_precision must be null, 'ieee', 'bf16'"),
-        ("PursuitEvasion-v0", {"gradients": "manual"}, r"gradients must be 'auto', 'explicit' or 'autograd'"),
+        ("PursuitEvasion-v0", {"gradients": "auto"}, r"unknown key\(s\) \[.gradients.\]; accepted"),
     ],
 )
 def test_bad_entries_name_the_key_and_the_accepted_values(env_id, change, message):

@@ -166,7 +166,6 @@ ALGORITHM_KEY_SPECS: dict[str, tuple[str, Callable[[Any], bool]]] = {
         lambda v: v in (None, "pure_pursuit", "encircle"),
     ),
     "flush_denormal": ("true, false or null", lambda v: v is None or isinstance(v, bool)),
-    "gradients": ("'auto', 'explicit' or 'autograd'", lambda v: v in ("auto", "explicit", "autograd")),
     "matmul_precision": ("null, 'ieee', 'bf16' or 'tf32'", lambda v: v in (None, "ieee", "bf16", "tf32")),
     "stats_window_size": _int_at_least(1),
     "policy_kwargs": ('a mapping or a Python expression string, e.g. "dict(net_arch=[64, 64])"', _dict_or_expression),

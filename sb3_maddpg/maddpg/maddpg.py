@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import warnings
 from collections import deque
 from collections.abc import Iterator
 from typing import Any, ClassVar, TypeVar
@@ -32,11 +33,12 @@ from sb3_maddpg.maddpg.policies import (
 
 SelfMADDPG = TypeVar("SelfMADDPG", bound="MADDPG")
 
-#: Orders of the actor and critic updates within one gradient step (see the ``actor_update`` parameter).
-ACTOR_UPDATES: tuple[str, ...] = ("after_critic", "with_critic")
-
-#: How the critics' gradients are computed (see the ``gradients`` parameter).
-GRADIENT_MODES: tuple[str, ...] = ("auto", "explicit", "autograd")
+#: Constructor arguments that were removed, and the value that gives what the code now does. Models saved with
+#: them still load: the keys are dropped, with a warning where the saved value asked for something else.
+REMOVED_PARAMETERS: dict[str, Any] = {
+    "gradients": None,  # "explicit" / "auto" / "autograd" all computed the same gradients as autograd does
+    "actor_update": "after_critic",  # "with_critic" (a ~10% speed-up reusing the critics' forward) is gone
+}
 
 #: ``matmul_precision`` values per device type (torch's ``fp32_precision`` of the oneDNN / cuBLAS backend).
 MATMUL_PRECISIONS: dict[str, tuple[str, ...]] = {"cpu": ("ieee", "bf16", "tf32"), "cuda": ("ieee", "tf32")}
@@ -109,14 +111,6 @@ class MADDPG(OffPolicyAlgorithm):
     :param action_l2: weight of an L2 penalty on each actor's own (scaled, ``[-1, 1]``) actions in its loss,
         ``action_l2 * mean(mu_i(o_i)^2)``, as ``action_l2`` of OpenAI Baselines' DDPG+HER: it keeps the actions off
         the ``tanh`` saturation where the actor's gradient vanishes (0: the paper's MADDPG)
-    :param actor_update: ``"after_critic"`` (default, the paper's and TF-Agents' order: the actor loss uses the
-        critics just updated on the same batch) or ``"with_critic"`` (both losses from the same parameters;
-        the actor loss reuses the critics' forward pass up to the action layer, ~10% more updates/s; updates
-        still alternate critic/actor, the actor now sharing its batch with the next critic update instead of
-        the previous one)
-    :param gradients: how the critics' and actors' gradients are computed: ``"explicit"`` (the chain rule
-        written out with batched matmuls, no autograd graph: the same numbers, ~7-10% more updates/s),
-        ``"autograd"``, or ``"auto"`` (default: explicit when the activation is ReLU or tanh, else autograd)
     :param matmul_precision: precision of the float32 matmuls during ``train`` (torch's ``fp32_precision``
         of the device's matmul backend, set for the update and restored after): ``None`` (default) leaves
         torch's setting alone (exact float32 unless changed), ``"ieee"`` forces exact float32, ``"bf16"``
@@ -174,9 +168,7 @@ class MADDPG(OffPolicyAlgorithm):
         policy_delay: int = 1,
         target_policy_noise: float = 0.0,
         target_noise_clip: float = 0.5,
-        actor_update: str = "after_critic",
         action_l2: float = 0.0,
-        gradients: str = "auto",
         matmul_precision: str | None = None,
         torch_threads: int | None = 1,
         flush_denormal: bool | None = True,
@@ -208,10 +200,6 @@ class MADDPG(OffPolicyAlgorithm):
             _check_number("torch_threads", torch_threads, 1, integer=True)
         if flush_denormal is not None and not isinstance(flush_denormal, bool):
             raise ValueError(f"flush_denormal must be True, False or None, got {flush_denormal!r}")
-        if actor_update not in ACTOR_UPDATES:
-            raise ValueError(f"actor_update must be one of {ACTOR_UPDATES}, got {actor_update!r}")
-        if gradients not in GRADIENT_MODES:
-            raise ValueError(f"gradients must be one of {GRADIENT_MODES}, got {gradients!r}")
         all_precisions = sorted({p for values in MATMUL_PRECISIONS.values() for p in values})
         if matmul_precision is not None and matmul_precision not in all_precisions:
             raise ValueError(f"matmul_precision must be None or one of {all_precisions}, got {matmul_precision!r}")
@@ -260,10 +248,8 @@ class MADDPG(OffPolicyAlgorithm):
         self.policy_delay = policy_delay
         self.target_policy_noise = target_policy_noise
         self.target_noise_clip = target_noise_clip
-        self.actor_update = actor_update
         self.action_l2 = float(action_l2)
         self.warmup_policy = warmup_policy
-        self.gradients = gradients
         self.matmul_precision = matmul_precision
         self.torch_threads = torch_threads
         self.flush_denormal = flush_denormal
@@ -287,7 +273,22 @@ class MADDPG(OffPolicyAlgorithm):
                 "(observation normalisation works) or scale the rewards in the environment."
             )
 
+    def _drop_removed_parameters(self) -> None:
+        """Forget the attributes of :data:`REMOVED_PARAMETERS` that a loaded model brings (warning where the
+        saved value asked for something this code no longer does)."""
+        for name, current in REMOVED_PARAMETERS.items():
+            if name not in self.__dict__:
+                continue
+            value = self.__dict__.pop(name)
+            if current is not None and value != current:
+                warnings.warn(
+                    f"this model was saved with {name}={value!r}, an option that no longer exists: it continues "
+                    f"with {name}={current!r}",
+                    stacklevel=3,
+                )
+
     def _setup_model(self) -> None:
+        self._drop_removed_parameters()
         version = getattr(self, "maddpg_format_version", MADDPG_FORMAT_VERSION)
         if version > MADDPG_FORMAT_VERSION:
             raise ValueError(
@@ -317,12 +318,6 @@ class MADDPG(OffPolicyAlgorithm):
                     f"matmul_precision {self.matmul_precision!r} is not available on device {self.device}: "
                     f"expected one of {allowed} (or None)"
                 )
-        for name, net in (("critic", self.critic), ("actor", self.actor)):
-            if self.gradients == "explicit" and not net.supports_explicit_gradients:
-                raise ValueError(
-                    f"gradients='explicit' needs a {name} activation in (ReLU, Tanh), got {net.activation!r}: "
-                    f"use gradients='auto' or 'autograd'"
-                )
         update_learning_rate(self.actor.optimizer, self.lr_schedule(1.0))
         update_learning_rate(self.critic.optimizer, self.critic_lr_schedule(1.0))
 
@@ -333,19 +328,11 @@ class MADDPG(OffPolicyAlgorithm):
         self.critic_target = self.policy.critic_target
         # parameter lists walked once, not at every update
         self._actor_params = list(self.actor.parameters())
-        self._critic_params = list(self.critic.parameters())
         self._online_params = [*self.critic.parameters(), *self.actor.parameters()]
         self._target_params = [*self.critic_target.parameters(), *self.actor_target.parameters()]
 
     def _param_dtype(self) -> th.dtype:
         return self._actor_params[0].dtype
-
-    @property
-    def uses_explicit_gradients(self) -> bool:
-        """Whether ``train`` computes the gradients explicitly (see the ``gradients`` parameter)."""
-        mode = getattr(self, "gradients", "auto")  # models saved before the option existed: "auto"
-        supported = self.critic.supports_explicit_gradients and self.actor.supports_explicit_gradients
-        return mode == "explicit" or (mode == "auto" and supported)
 
     @contextlib.contextmanager
     def _matmul_precision(self) -> Iterator[None]:
@@ -391,12 +378,12 @@ class MADDPG(OffPolicyAlgorithm):
         update_learning_rate(self.actor.optimizer, actor_lr)
         update_learning_rate(self.critic.optimizer, critic_lr)
 
-    def td_target(self, replay_data: ReplayBufferSamples) -> th.Tensor:
-        """The critics' regression target ``y_i`` of equation (5), ``[N, B]`` (no gradient).
+    def critic_targets(self, replay_data: ReplayBufferSamples) -> th.Tensor:
+        """The critics' regression targets of equation (5), ``[N, B]`` (no gradient):
+        ``y_i = r_i + gamma * (1 - done) * min_c Q'_{i,c}(x', mu'_1(o'_1), ..., mu'_N(o'_N))``.
 
-        ``y_i = r_i + gamma * (1 - done) * min_c Q'_{i,c}(x', mu'_1(o'_1), ..., mu'_N(o'_N))``, with clipped
-        Gaussian noise on the target actions when ``target_policy_noise > 0`` (MATD3); ``done`` excludes
-        timeouts, so a truncated episode bootstraps.
+        With ``target_policy_noise > 0`` (MATD3) clipped Gaussian noise is added to the target actions;
+        ``done`` excludes timeouts, so a truncated episode bootstraps.
 
         :param replay_data: a batch from the ``MultiAgentReplayBuffer``.
         """
@@ -408,45 +395,21 @@ class MADDPG(OffPolicyAlgorithm):
                 noise = th.randn_like(next_actions).mul_(self.target_policy_noise)
                 noise = noise.clamp_(-self.target_noise_clip, self.target_noise_clip)
                 next_actions = (next_actions + noise).clamp_(-1.0, 1.0)
-            next_q = self.critic_target(next_obs, next_actions)
-            next_q = next_q.min(dim=0).values if next_q.shape[0] > 1 else next_q[0]
+            next_q = self.critic_target(next_obs, next_actions).min(dim=0).values
             not_done = 1.0 - replay_data.dones.to(dtype).reshape(1, -1)
             return replay_data.rewards.to(dtype).T + not_done * self.gamma * next_q
 
-    def critic_loss(self, replay_data: ReplayBufferSamples) -> tuple[th.Tensor, th.Tensor, th.Tensor, th.Tensor]:
-        """The critics' loss on a batch (equations (4)-(5)), summed over agents and critic copies (autograd).
+    def critic_loss(self, replay_data: ReplayBufferSamples) -> tuple[th.Tensor, th.Tensor]:
+        """Every agent's critic loss of equation (4), ``mean_b (Q_i(x, a_1..a_N) - y_i)^2`` summed over the
+        critic copies (MATD3).
 
         :param replay_data: a batch from the ``MultiAgentReplayBuffer``.
-        :return: the total loss (scalar, differentiable), the per-agent losses ``[N]`` and the per-agent mean
-            Q-value of the first critic copy ``[N]`` (both detached), and the critics' action-layer base
-            (``MultiAgentCritic.action_layer_base``) that the ``"with_critic"`` actor update reuses.
+        :return: the per-agent losses ``[N]`` (differentiable) and the Q-values ``[n_critics, N, B]``.
         """
-        target_q = self.td_target(replay_data)
+        target_q = self.critic_targets(replay_data)
         obs = replay_data.observations.to(self._param_dtype())
-        base = self.critic.action_layer_base(obs)
-        current_q = self.critic.forward_from_base(base, replay_data.actions.to(obs.dtype))
-        per_agent = (current_q - target_q).square().mean(dim=2).sum(dim=0)
-        return per_agent.sum(), per_agent.detach(), current_q[0].detach().mean(dim=1), base
-
-    def set_critic_gradients(self, replay_data: ReplayBufferSamples) -> tuple[th.Tensor, th.Tensor, th.Tensor]:
-        """The critics' loss of :meth:`critic_loss`, with its gradients written to the critics' ``.grad``
-        explicitly (``MultiAgentCritic.parameter_gradients``) instead of by autograd.
-
-        :param replay_data: a batch from the ``MultiAgentReplayBuffer``.
-        :return: the per-agent losses ``[N]``, the per-agent mean Q-value of the first critic copy ``[N]``, and
-            the critics' action-layer base (for the ``"with_critic"`` actor update).
-        """
-        target_q = self.td_target(replay_data)
-        with th.no_grad():
-            obs = replay_data.observations.to(self._param_dtype())
-            current_q, cache = self.critic.forward_cached(obs, replay_data.actions.to(obs.dtype))
-            error = current_q - target_q
-            per_agent = error.square().mean(dim=2).sum(dim=0)
-            # d/dq of sum_{c,i} mean_b (q - y)^2
-            grads = self.critic.parameter_gradients(cache, error.mul_(2.0 / error.shape[2]))
-        for param, grad in zip(self._critic_params, grads, strict=True):
-            param.grad = grad
-        return per_agent, current_q[0].mean(dim=1), cache.base
+        current_q = self.critic(obs, replay_data.actions.to(obs.dtype))
+        return (current_q - target_q).square().mean(dim=2).sum(dim=0), current_q
 
     def joint_actions_for_actor_update(self, buffer_actions: th.Tensor, policy_actions: th.Tensor) -> th.Tensor:
         """Joint action each agent's critic evaluates in the actor update (equation (6)).
@@ -464,75 +427,23 @@ class MADDPG(OffPolicyAlgorithm):
         joint = th.where(own, policy_actions.reshape(1, batch, n, ad), buffer_actions.reshape(1, batch, n, ad))
         return joint.reshape(n, batch, n * ad)
 
-    def actor_loss(
-        self, replay_data: ReplayBufferSamples, critic_base: th.Tensor | None = None
-    ) -> tuple[th.Tensor, th.Tensor]:
-        """The actors' loss on a batch: ``-mean Q_{i,1}(x, a_1, .., mu_i(o_i), .., a_N)`` summed over agents.
+    def actor_loss(self, replay_data: ReplayBufferSamples) -> th.Tensor:
+        """Every agent's actor loss of equation (6), ``-mean_b Q_{i,1}(x, a_1, .., mu_i(o_i), .., a_N)``, plus
+        ``action_l2 * mean(mu_i(o_i)^2)``.
 
-        Each actor only appears in its own agent's critic input, so one backward pass gives every actor the
-        gradient of its own objective (equation (6)).
+        Actor ``i`` only appears in its own agent's critic input, so one backward pass of the sum gives every
+        actor the gradient of its own objective.
 
         :param replay_data: a batch from the ``MultiAgentReplayBuffer``.
-        :param critic_base: the critics' action-layer base from :meth:`critic_loss` on the same batch and
-            the same critic parameters, to skip recomputing it. The critics' parameters are always used
-            detached: the loss sends gradients to the actors only.
-        :return: the total loss (scalar, differentiable) and the per-agent losses ``[N]`` (detached).
+        :return: the per-agent losses ``[N]`` (differentiable).
         """
-        dtype = self._param_dtype()
-        obs = replay_data.observations.to(dtype)
-        joint = self.joint_actions_for_actor_update(replay_data.actions.to(dtype), self.actor(obs))
-        if critic_base is None:
-            # the observation part of the critics does not depend on the actors: no graph for it
-            with th.no_grad():
-                base = self.critic.action_layer_base(obs, n_copies=1)
-        else:
-            base = critic_base[: self.critic.n_groups].detach()
-        q = self.critic.forward_from_base(base, joint, n_copies=1, detach=True)[0]
-        per_agent = -q.mean(dim=1)
+        obs = replay_data.observations.to(self._param_dtype())
+        actions = self.actor(obs)
+        joint = self.joint_actions_for_actor_update(replay_data.actions.to(obs.dtype), actions)
+        per_agent = -self.critic(obs, joint, n_copies=1)[0].mean(dim=1)
         if self.action_l2 > 0:
-            batch = obs.shape[0]
-            own = joint.reshape(self.n_agents, batch, self.n_agents, self.agent_act_dim).diagonal(dim1=0, dim2=2)
-            per_agent = per_agent + self.action_l2 * own.square().mean(dim=(0, 1))
-        return per_agent.sum(), per_agent.detach()
-
-    def _actor_gradients(
-        self, replay_data: ReplayBufferSamples, critic_base: th.Tensor | None, explicit: bool
-    ) -> th.Tensor:
-        if explicit:
-            return self.set_actor_gradients(replay_data, critic_base)
-        actor_loss, per_agent_actor = self.actor_loss(replay_data, critic_base)
-        self.actor.optimizer.zero_grad(set_to_none=True)
-        # the actor loss uses detached critic parameters: only the actors get gradients
-        actor_loss.backward()
-        return per_agent_actor
-
-    def set_actor_gradients(self, replay_data: ReplayBufferSamples, critic_base: th.Tensor | None = None) -> th.Tensor:
-        """The actors' loss of :meth:`actor_loss`, with its gradients written to the actors' ``.grad``
-        explicitly (``MultiAgentCritic.actor_objective``, ``MultiAgentActor.parameter_gradients``).
-
-        :param replay_data: a batch from the ``MultiAgentReplayBuffer``.
-        :param critic_base: as in :meth:`actor_loss`.
-        :return: the per-agent losses ``[N]``.
-        """
-        with th.no_grad():
-            obs = replay_data.observations.to(self._param_dtype())
-            if critic_base is None:
-                base = self.critic.action_layer_base(obs, n_copies=1)
-            else:
-                base = critic_base[: self.critic.n_groups]
-            actions, inputs = self.actor.forward_cached(obs)
-            q, grad_actions = self.critic.actor_objective(base, replay_data.actions.to(obs.dtype), actions)
-            per_agent = -q.mean(dim=1)
-            if self.action_l2 > 0:
-                batch = obs.shape[0]
-                own = actions.reshape(self.n_agents, batch, self.agent_act_dim)
-                per_agent += self.action_l2 * own.square().mean(dim=(1, 2))
-                # d/da of action_l2 * mean_{b,d} a^2, per agent
-                scale = 2.0 * self.action_l2 / own[0].numel()
-                grad_actions = grad_actions + scale * actions.reshape(grad_actions.shape)
-            grads = self.actor.parameter_gradients(inputs, actions, grad_actions)
-        for param, grad in zip(self._actor_params, grads, strict=True):
-            param.grad = grad
+            own = actions.reshape(obs.shape[0], self.n_agents, self.agent_act_dim)
+            per_agent = per_agent + self.action_l2 * own.square().mean(dim=(0, 2))
         return per_agent
 
     def train(self, gradient_steps: int, batch_size: int = 256) -> None:
@@ -540,32 +451,27 @@ class MADDPG(OffPolicyAlgorithm):
         self.policy.set_training_mode(True)
         self._update_learning_rates()
         assert self.replay_buffer is not None
-        explicit = self.uses_explicit_gradients
         critic_losses, actor_losses, q_means = [], [], []
         with self._matmul_precision():
             for _ in range(gradient_steps):
                 self._n_updates += 1
                 replay_data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
-                update_actor = self._n_updates % self.policy_delay == 0
-                if explicit:
-                    per_agent_critic, q_mean, critic_base = self.set_critic_gradients(replay_data)
-                else:
-                    critic_loss, per_agent_critic, q_mean, critic_base = self.critic_loss(replay_data)
-                    self.critic.optimizer.zero_grad(set_to_none=True)
-                    critic_loss.backward()
-                critic_losses.append(per_agent_critic)
-                q_means.append(q_mean)
-                if update_actor and self.actor_update == "with_critic":
-                    # both losses from the same parameters: the actor loss reuses the critics' forward pass,
-                    # and its gradients must be taken before the critic step changes the weights it reads
-                    per_agent_actor = self._actor_gradients(replay_data, critic_base, explicit)
-                    self.critic.optimizer.step()
-                else:
-                    self.critic.optimizer.step()
-                    if update_actor:
-                        per_agent_actor = self._actor_gradients(replay_data, None, explicit)
-                if update_actor:
-                    actor_losses.append(per_agent_actor)
+
+                # Critics: regress Q_i(x, a) on y_i (equations (4)-(5))
+                critic_loss, current_q = self.critic_loss(replay_data)
+                critic_losses.append(critic_loss.detach())
+                q_means.append(current_q[0].detach().mean(dim=1))
+                self.critic.optimizer.zero_grad(set_to_none=True)
+                critic_loss.sum().backward()
+                self.critic.optimizer.step()
+
+                # Delayed policy updates (MATD3; every step for MADDPG): ascend Q_i along mu_i (equation (6))
+                if self._n_updates % self.policy_delay == 0:
+                    actor_loss = self.actor_loss(replay_data)
+                    actor_losses.append(actor_loss.detach())
+                    self.actor.optimizer.zero_grad(set_to_none=True)
+                    # gradients for the actors only: autograd skips the critics' weight gradients
+                    actor_loss.sum().backward(inputs=self._actor_params)
                     self.actor.optimizer.step()
 
                 if self._n_updates % self.target_update_interval == 0:
@@ -673,7 +579,6 @@ class MADDPG(OffPolicyAlgorithm):
             "actor_target",
             "critic_target",
             "_actor_params",
-            "_critic_params",
             "_online_params",
             "_target_params",
         ]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import io
 import pathlib
-from typing import Any, Literal, NamedTuple
+from typing import Any, Literal
 
 import numpy as np
 import torch as th
@@ -16,14 +16,7 @@ from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from stable_baselines3.common.utils import ConstantSchedule
 from torch import nn
 
-from sb3_maddpg.common.torch_layers import (
-    EXPLICIT_ACTIVATIONS,
-    BatchedLinear,
-    activate,
-    activation_backward,
-    input_gradient,
-    stack_gradients,
-)
+from sb3_maddpg.common.torch_layers import BatchedLayerNorm, BatchedLinear, activate
 from sb3_maddpg.common.utils import multi_agent_dims
 
 #: Version of the saved-model layout (policy state-dict keys, saved attributes). A zip written by a newer
@@ -36,11 +29,24 @@ DEFAULT_NET_ARCH: dict[str, list[int]] = {"pi": [64, 64], "qf": [256, 128]}
 
 CRITIC_INPUTS: tuple[str, ...] = ("joint", "local")
 
+#: ``layer_norm`` values: which networks get a LayerNorm after every hidden layer.
+LAYER_NORMS: dict[bool | str, tuple[bool, bool]] = {  # value -> (actor, critic)
+    False: (False, False),
+    True: (True, True),
+    "actor": (True, False),
+    "critic": (False, True),
+}
+
 
 def _check_layer_sizes(name: str, sizes: Any) -> list[int]:
     if not isinstance(sizes, list | tuple) or not all(isinstance(s, int) and s > 0 for s in sizes):
         raise ValueError(f"net_arch[{name!r}] must be a list of positive ints, got {sizes!r}")
     return [int(s) for s in sizes]
+
+
+def _layer_norms(n_members: int, sizes: list[int], enabled: bool) -> nn.ModuleList:
+    # empty when disabled: no state-dict keys, so models saved without LayerNorm keep their layout
+    return nn.ModuleList(BatchedLayerNorm(n_members, size) for size in sizes) if enabled else nn.ModuleList()
 
 
 class MultiAgentActor(nn.Module):
@@ -54,6 +60,7 @@ class MultiAgentActor(nn.Module):
     :param share_parameters: one actor for all agents (homogeneous agents) instead of one per agent.
     :param append_agent_id: with ``share_parameters``, append a one-hot agent index to the observation;
         without it the shared actor is fully symmetric and can drive any number of agents.
+    :param layer_norm: a LayerNorm after every hidden layer, before its activation.
     """
 
     def __init__(
@@ -65,6 +72,7 @@ class MultiAgentActor(nn.Module):
         activation_fn: type[nn.Module] = nn.ReLU,
         share_parameters: bool = False,
         append_agent_id: bool = True,
+        layer_norm: bool = False,
     ) -> None:
         super().__init__()
         self.n_agents = n_agents
@@ -77,8 +85,20 @@ class MultiAgentActor(nn.Module):
         self.id_dim = n_agents if (share_parameters and append_agent_id) else 0
         dims = [obs_dim + self.id_dim, *self.net_arch, act_dim]
         self.layers = nn.ModuleList(BatchedLinear(self.n_members, dims[k], dims[k + 1]) for k in range(len(dims) - 1))
+        self.norms = _layer_norms(self.n_members, self.net_arch, layer_norm)
         self.activation = activation_fn()
         self.register_buffer("agent_ids", th.eye(n_agents), persistent=False)
+
+    def _mlp(self, x: th.Tensor, members: slice | None = None) -> th.Tensor:
+        last = len(self.layers) - 1
+        for k, layer in enumerate(self.layers):
+            x = layer(x, members=members)
+            if k == last:
+                return x.tanh_()
+            if self.norms:
+                x = self.norms[k](x, members=members)
+            x = activate(x, self.activation)
+        return x
 
     def forward(self, obs: th.Tensor) -> th.Tensor:
         """All agents' actions in ``[-1, 1]``.
@@ -87,56 +107,13 @@ class MultiAgentActor(nn.Module):
         :return: ``[B, N * act_dim]`` (agent ``i``'s action in columns ``i * act_dim:(i + 1) * act_dim``).
         """
         batch, n = obs.shape[0], self.n_agents
-        actions, _ = self.forward_cached(obs)
-        return actions.reshape(n, batch, self.act_dim).transpose(0, 1).reshape(batch, n * self.act_dim)
-
-    @property
-    def supports_explicit_gradients(self) -> bool:
-        """Whether :meth:`parameter_gradients` knows the backward pass of this actor's activation."""
-        return type(self.activation) in EXPLICIT_ACTIVATIONS
-
-    def forward_cached(self, obs: th.Tensor) -> tuple[th.Tensor, list[th.Tensor]]:
-        """All agents' actions in the networks' own layout, keeping every layer's input (for
-        :meth:`parameter_gradients`, under ``no_grad``; :meth:`forward` reshapes the actions).
-
-        :param obs: ``[B, N, obs_dim]``.
-        :return: actions ``[M, B', act_dim]`` (``M = N, B' = B`` per agent, or ``M = 1, B' = N * B`` for a shared
-            actor; agent-major either way, so a reshape to ``[N, B, act_dim]`` is agent by agent) and the
-            layers' inputs for :meth:`parameter_gradients`.
-        """
-        batch = obs.shape[0]
-        n = self.n_agents
         x = obs.transpose(0, 1)
         if self.id_dim:
             x = th.cat([x, self.agent_ids[:, None, :].expand(n, batch, n)], dim=-1)
         if self.share_parameters:
             x = x.reshape(1, n * batch, x.shape[-1])
-        inputs: list[th.Tensor] = []
-        last = len(self.layers) - 1
-        for k, layer in enumerate(self.layers):
-            inputs.append(x)
-            x = layer(x)
-            x = x.tanh_() if k == last else activate(x, self.activation)
-        return x, inputs
-
-    def parameter_gradients(
-        self, inputs: list[th.Tensor], actions: th.Tensor, grad_actions: th.Tensor
-    ) -> list[th.Tensor]:
-        """Gradients of a loss with respect to every actor parameter, by the chain rule written out.
-
-        :param inputs: the layers' inputs from :meth:`forward_cached`.
-        :param actions: the actions from :meth:`forward_cached` (the ``tanh`` outputs).
-        :param grad_actions: gradient of the loss with respect to them, same layout (``[N, B, act_dim]`` also
-            accepted: it is reshaped).
-        :return: one gradient per parameter, in the order of ``self.parameters()``.
-        """
-        if not self.supports_explicit_gradients:
-            raise ValueError(
-                f"explicit gradients support the activations {EXPLICIT_ACTIVATIONS}, this actor uses "
-                f"{self.activation!r}: use gradients='autograd'"
-            )
-        grad = th.ops.aten.tanh_backward(grad_actions.reshape(actions.shape), actions)
-        return stack_gradients(list(self.layers), inputs, grad, self.activation)
+        actions = self._mlp(x)  # [N, B, act_dim], or [1, N * B, act_dim] agent-major for a shared actor
+        return actions.reshape(n, batch, self.act_dim).transpose(0, 1).reshape(batch, n * self.act_dim)
 
     def forward_agent(self, agent_index: int, obs: th.Tensor) -> th.Tensor:
         """Agent ``agent_index``'s action in ``[-1, 1]`` from its own observation only.
@@ -149,25 +126,7 @@ class MultiAgentActor(nn.Module):
         x = obs
         if self.id_dim:
             x = th.cat([x, self.agent_ids[agent_index].expand(obs.shape[0], self.n_agents)], dim=-1)
-        last = len(self.layers) - 1
-        for k, layer in enumerate(self.layers):
-            x = layer.member_forward(member, x)
-            x = x.tanh_() if k == last else activate(x, self.activation)
-        return x
-
-
-class CriticForwardCache(NamedTuple):
-    """What :meth:`MultiAgentCritic.forward_cached` keeps for :meth:`MultiAgentCritic.parameter_gradients`.
-
-    :param inputs: the input of every layer (layer ``k > 0``: the activation output of layer ``k - 1``).
-    :param actions: the action input of the action layer.
-    :param base: the action layer's pre-activation without the action term (what
-        :meth:`MultiAgentCritic.action_layer_base` returns for these observations).
-    """
-
-    inputs: list[th.Tensor]
-    actions: th.Tensor
-    base: th.Tensor
+        return self._mlp(x[None], members=slice(member, member + 1))[0]
 
 
 class MultiAgentCritic(nn.Module):
@@ -192,6 +151,7 @@ class MultiAgentCritic(nn.Module):
     :param share_parameters: one critic for all agents.
     :param append_agent_id: with ``share_parameters``, append a one-hot agent index to the input.
     :param local: independent critics on the agent's own observation and action only.
+    :param layer_norm: a LayerNorm after every hidden layer, before its activation.
     """
 
     def __init__(
@@ -206,6 +166,7 @@ class MultiAgentCritic(nn.Module):
         share_parameters: bool = False,
         append_agent_id: bool = True,
         local: bool = False,
+        layer_norm: bool = False,
     ) -> None:
         super().__init__()
         if not isinstance(n_critics, int) or n_critics < 1:
@@ -234,10 +195,8 @@ class MultiAgentCritic(nn.Module):
             BatchedLinear(self.n_members, dims[k], dims[k + 1], self.act_in if k == action_layer else 0)
             for k in range(len(dims) - 1)
         )
+        self.norms = _layer_norms(self.n_members, self.net_arch, layer_norm)
         self.activation = activation_fn()
-        # plain tuples (slicing an nn.ModuleList builds a new module at every call)
-        self._layers_before_action = tuple(self.layers[:action_layer])
-        self._layers_after_action = tuple(self.layers[action_layer + 1 :])
         roll = (th.arange(n_agents)[:, None] + th.arange(n_agents)[None, :]) % n_agents
         self.register_buffer("roll_index", roll, persistent=False)
         self.register_buffer("agent_ids", th.eye(n_agents), persistent=False)
@@ -291,159 +250,28 @@ class MultiAgentCritic(nn.Module):
             x_act = x_act.reshape(1, n * batch, x_act.shape[-1])
         return x_act
 
-    def _members(self, copies: int) -> slice | None:
-        return None if copies == self.n_critics else slice(0, copies * self.n_groups)
-
-    def action_layer_base(self, obs: th.Tensor, n_copies: int | None = None) -> th.Tensor:
-        """Everything the critics compute before the action enters: the action layer's pre-activation
-        without its action term, ``[n_copies * G, B', out]`` (member-major).
-
-        :param obs: ``[B, N, obs_dim]``.
-        :param n_copies: evaluate only the first ``n_copies`` critic copies (default: all).
-        """
-        copies = self.n_critics if n_copies is None else n_copies
-        members = self._members(copies)
-        x = self._obs_inputs(obs)
-        if copies > 1 and x.dim() == 3:
-            x = x.repeat(copies, 1, 1)
-        for layer in self._layers_before_action:
-            x = activate(layer(x, members=members), self.activation)
-        return self.layers[self.action_layer].forward_main(x, members=members)
-
-    def forward_from_base(
-        self, base: th.Tensor, actions: th.Tensor, n_copies: int | None = None, detach: bool = False
-    ) -> th.Tensor:
-        """Finish the critics from :meth:`action_layer_base`'s output.
-
-        :param base: ``[n_copies * G, B', out]`` from :meth:`action_layer_base`.
-        :param actions: ``[B, N * act_dim]`` or ``[N, B, N * act_dim]`` (see :meth:`_action_inputs`).
-        :param n_copies: number of critic copies in ``base`` (default: all).
-        :param detach: use the critics' parameters detached from autograd, so that a loss on the result
-            sends gradients only to the actions (the actor update).
-        :return: Q-values ``[n_copies, N, B]``.
-        """
-        copies = self.n_critics if n_copies is None else n_copies
-        members = self._members(copies)
-        a = self._action_inputs(actions)
-        if copies > 1 and a.dim() == 3:
-            a = a.repeat(copies, 1, 1)
-        x = self.layers[self.action_layer].add_extra(base, a, members=members, detach=detach)
-        for layer in self._layers_after_action:
-            x = layer(activate(x, self.activation), members=members, detach=detach)
-        return x.reshape(copies, self.n_agents, -1)
-
-    @property
-    def supports_explicit_gradients(self) -> bool:
-        """Whether :meth:`parameter_gradients` knows the backward pass of this critic's activation."""
-        return type(self.activation) in EXPLICIT_ACTIVATIONS
-
-    def forward_cached(self, obs: th.Tensor, actions: th.Tensor) -> tuple[th.Tensor, CriticForwardCache]:
-        """All critic copies' Q-values, keeping what :meth:`parameter_gradients` needs (call under ``no_grad``).
-
-        :param obs: ``[B, N, obs_dim]``.
-        :param actions: the joint action ``[B, N * act_dim]`` every agent's critic evaluates.
-        :return: Q-values ``[n_critics, N, B]`` and the cache.
-        """
-        copies = self.n_critics
-        x = self._obs_inputs(obs)
-        if copies > 1 and x.dim() == 3:
-            x = x.repeat(copies, 1, 1)
-        a = self._action_inputs(actions)
-        if copies > 1 and a.dim() == 3:
-            a = a.repeat(copies, 1, 1)
-        inputs: list[th.Tensor] = []
-        base = x
-        last = len(self.layers) - 1
-        for k, layer in enumerate(self.layers):
-            inputs.append(x)
-            z = layer.forward_main(x)
-            if k == self.action_layer:
-                base = z
-                z = layer.add_extra(z, a)  # a new tensor: ``base`` stays what it is
-            x = z if k == last else activate(z, self.activation)
-        return x.reshape(copies, self.n_agents, -1), CriticForwardCache(inputs, a, base)
-
-    def parameter_gradients(self, cache: CriticForwardCache, grad_q: th.Tensor) -> list[th.Tensor]:
-        """Gradients of a loss with respect to every critic parameter, by the chain rule written out.
-
-        Equal to what autograd computes for the same forward pass (tested), without its graph bookkeeping
-        (worth ~7-9% of an update here, docs/benchmarks.md).
-
-        :param cache: from :meth:`forward_cached`.
-        :param grad_q: gradient of the loss with respect to the Q-values, ``[n_critics, N, B]``.
-        :return: one gradient per parameter, in the order of ``self.parameters()``.
-        """
-        if not self.supports_explicit_gradients:
-            raise ValueError(
-                f"explicit gradients support the activations {EXPLICIT_ACTIVATIONS}, this critic uses "
-                f"{self.activation!r}: use gradients='autograd'"
-            )
-        grad = grad_q.reshape(self.n_members, -1, 1)
-        return stack_gradients(list(self.layers), cache.inputs, grad, self.activation, extra_input=cache.actions)
-
-    def own_action_weight(self) -> th.Tensor:
-        """Rows of the first critic copy's action weight that multiply each agent's *own* action,
-        ``[G, act_dim, out]`` (per agent: its block of the joint action; shared ego-centric or local critics: the
-        first ``act_dim`` rows)."""
-        weight = self.layers[self.action_layer].extra_weight
-        assert weight is not None
-        weight = weight[: self.n_groups]
-        ad = self.act_dim
-        if self.local or self.share_parameters:
-            return weight[:, :ad]
-        n = self.n_agents
-        agents = th.arange(n, device=weight.device)
-        return weight.reshape(n, n, ad, weight.shape[-1])[agents, agents]
-
-    def actor_objective(
-        self, base: th.Tensor, buffer_actions: th.Tensor, own_actions: th.Tensor
-    ) -> tuple[th.Tensor, th.Tensor]:
-        """The actors' objective of equation (6) and its gradient with respect to the actors' actions, explicitly.
-
-        Agent ``i``'s first critic evaluates the buffer's joint action with its own action replaced by
-        ``mu_i(o_i)``. The action enters one layer linearly, so the replacement is a correction of that layer's
-        pre-activation by ``(mu_i - a_i) @ W_own_i`` (:meth:`own_action_weight`) on top of the buffer action's
-        term: no joint action tensor per agent is built. Call under ``no_grad``.
-
-        :param base: the first copy's :meth:`action_layer_base`, ``[G, B', out]``.
-        :param buffer_actions: the replay buffer's joint actions ``[B, N * act_dim]``.
-        :param own_actions: the actors' actions, agent-major (``[N, B, act_dim]`` or any reshape of it).
-        :return: ``Q_i`` ``[N, B]`` and the gradient of ``-sum_i mean_b Q_i`` with respect to ``own_actions``,
-            ``[G, B', act_dim]`` (agent-major, like ``own_actions``).
-        """
-        n, ad = self.n_agents, self.act_dim
-        batch = buffer_actions.shape[0]
-        members = self._members(1)
-        layer = self.layers[self.action_layer]
-        w_own = self.own_action_weight()
-        z = layer.add_extra(base, self._action_inputs(buffer_actions), members=members)
-        own_buffer = buffer_actions.reshape(batch, n, ad).transpose(0, 1).reshape(self.n_groups, -1, ad)
-        z = th.baddbmm(z, own_actions.reshape(own_buffer.shape) - own_buffer, w_own)
-        last = len(self.layers) - 1
-        activations: list[th.Tensor] = []
-        x = z
-        for k in range(self.action_layer, last + 1):
-            if k > self.action_layer:
-                x = self.layers[k].forward_main(x, members=members)
-            if k < last:
-                x = activate(x, self.activation)
-                activations.append(x)
-        q = x
-        grad = th.full_like(q, -1.0 / batch)  # d(-mean_b Q)/dQ
-        for k in range(last, self.action_layer, -1):
-            grad = input_gradient(self.layers[k].weight[: self.n_groups], grad)
-            grad = activation_backward(grad, activations[k - self.action_layer - 1], self.activation)
-        return q.reshape(n, batch), th.bmm(grad, w_own.transpose(1, 2))
-
     def forward(self, obs: th.Tensor, actions: th.Tensor, n_copies: int | None = None) -> th.Tensor:
         """Q-values of every agent's critic(s).
 
         :param obs: ``[B, N, obs_dim]``.
         :param actions: ``[B, N * act_dim]`` or ``[N, B, N * act_dim]`` (see :meth:`_action_inputs`).
-        :param n_copies: evaluate only the first ``n_copies`` critic copies (default: all).
+        :param n_copies: evaluate only the first ``n_copies`` critic copies (default: all; 1: MATD3's ``Q_1``).
         :return: ``[n_copies, N, B]``.
         """
-        return self.forward_from_base(self.action_layer_base(obs, n_copies), actions, n_copies)
+        copies = self.n_critics if n_copies is None else n_copies
+        members = None if copies == self.n_critics else slice(0, copies * self.n_groups)
+        x, a = self._obs_inputs(obs), self._action_inputs(actions)
+        if copies > 1:
+            x = x.repeat(copies, 1, 1) if x.dim() == 3 else x
+            a = a.repeat(copies, 1, 1) if a.dim() == 3 else a
+        last = len(self.layers) - 1
+        for k, layer in enumerate(self.layers):
+            x = layer(x, a if k == self.action_layer else None, members=members)
+            if k < last:
+                if self.norms:
+                    x = self.norms[k](x, members=members)
+                x = activate(x, self.activation)
+        return x.reshape(copies, self.n_agents, -1)
 
 
 class MADDPGPolicy(BasePolicy):
@@ -495,6 +323,7 @@ class MADDPGPolicy(BasePolicy):
         share_critic: bool = False,
         append_agent_id: bool = True,
         critic_input: Literal["joint", "local"] = "joint",
+        layer_norm: bool | Literal["actor", "critic"] = False,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = False,
@@ -521,6 +350,8 @@ class MADDPGPolicy(BasePolicy):
         self.critic_arch = _check_layer_sizes("qf", critic_arch)
         if critic_input not in CRITIC_INPUTS:
             raise ValueError(f"critic_input must be one of {CRITIC_INPUTS}, got {critic_input!r}")
+        if not isinstance(layer_norm, bool | str) or layer_norm not in LAYER_NORMS:
+            raise ValueError(f"layer_norm must be one of {list(LAYER_NORMS)}, got {layer_norm!r}")
         self.net_arch = net_arch
         self.activation_fn = activation_fn
         self.critic_action_layer = critic_action_layer
@@ -529,6 +360,7 @@ class MADDPGPolicy(BasePolicy):
         self.share_critic = bool(share_critic)
         self.append_agent_id = bool(append_agent_id)
         self.critic_input = critic_input
+        self.layer_norm = layer_norm
         self._build(lr_schedule)
 
     def make_actor(self) -> MultiAgentActor:
@@ -541,6 +373,7 @@ class MADDPGPolicy(BasePolicy):
             self.activation_fn,
             share_parameters=self.share_actor,
             append_agent_id=self.append_agent_id,
+            layer_norm=LAYER_NORMS[self.layer_norm][0],
         )
 
     def make_critic(self) -> MultiAgentCritic:
@@ -556,6 +389,7 @@ class MADDPGPolicy(BasePolicy):
             share_parameters=self.share_critic,
             append_agent_id=self.append_agent_id,
             local=self.critic_input == "local",
+            layer_norm=LAYER_NORMS[self.layer_norm][1],
         )
 
     def _build(self, lr_schedule: Schedule) -> None:
@@ -595,6 +429,7 @@ class MADDPGPolicy(BasePolicy):
                 share_critic=self.share_critic,
                 append_agent_id=self.append_agent_id,
                 critic_input=self.critic_input,
+                layer_norm=self.layer_norm,
                 lr_schedule=self._dummy_schedule,  # dummy lr schedule, not needed for loading policy alone
                 optimizer_class=self.optimizer_class,
                 optimizer_kwargs=self.optimizer_kwargs,
