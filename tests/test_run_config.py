@@ -189,3 +189,18 @@ def test_warmup_policy_names_become_scripted_controllers_in_the_training_layer(t
     assert model.warmup_policy.config.evader_speed == 12.5  # condition 3's scenario
     with pytest.raises(ConfigError, match="warmup_policy names are resolved by `sb3-maddpg train` only"):
         validate_entry("PursuitEvasion-v0", {**BASE, "warmup_policy": "encircle"}, for_zoo=True)
+
+
+def test_evaluation_scenario_uses_the_protocol_limit_and_full_strength_evader(tmp_path):
+    from sb3_maddpg.common.run_config import load_run_config
+    from pursuit_evasion.config import make_config
+    from sb3_maddpg.common.training import eval_scenario
+
+    path = tmp_path / "short.yml"
+    path.write_text(
+        "PursuitEvasion-Encircle-C3-v0:\n  n_timesteps: 100\n  policy: MlpPolicy\n"
+        "  env_kwargs:\n    max_steps: 500\n    evader_training_scale: 0.5\n    observation: body\n"
+    )
+    config, reward, evader = eval_scenario(load_run_config(path))
+    assert config.max_steps == 2500 and config.evader_turn_rate == make_config(3).evader_turn_rate
+    assert (reward, evader) == ("encircle", "voronoi")

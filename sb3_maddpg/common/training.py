@@ -202,7 +202,8 @@ def new_run_dir(root: str | Path, name: str, now: dt.datetime | None = None) -> 
 
 
 def eval_scenario(run_config: RunConfig) -> tuple[ArenaConfig, str, str]:
-    """The evaluation scenario of a run: the training scenario with the full-strength evader.
+    """The evaluation scenario of a run: the training scenario with the full-strength evader and the protocol's
+    time limit (2500 steps = 250 s), whatever the training episodes' ``max_steps``.
 
     :return: ``(config, reward kind, evader name)``.
     """
@@ -213,6 +214,7 @@ def eval_scenario(run_config: RunConfig) -> tuple[ArenaConfig, str, str]:
     kwargs.pop("render_mode", None)
     kwargs.pop("evader_training_scale", None)
     kwargs.pop("observation", None)  # the model's own (inferred from its observation size when it is evaluated)
+    kwargs.pop("max_steps", None)  # the protocol's 250 s limit, however long the training episodes are
     return make_config(condition, **kwargs), reward, evader
 
 
