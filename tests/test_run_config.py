@@ -192,8 +192,8 @@ def test_warmup_policy_names_become_scripted_controllers_in_the_training_layer(t
 
 
 def test_evaluation_scenario_uses_the_protocol_limit_and_full_strength_evader(tmp_path):
-    from sb3_maddpg.common.run_config import load_run_config
     from pursuit_evasion.config import make_config
+    from sb3_maddpg.common.run_config import load_run_config
     from sb3_maddpg.common.training import eval_scenario
 
     path = tmp_path / "short.yml"
