@@ -1,7 +1,7 @@
 """Simulator throughput: env-steps/s of PursuitEvasionVecEnv (exact Voronoi evader) at B = 1, 64, 1024, and in
-the same run mpe2's simple_tag_v3 (3 adversaries, 1 good agent, continuous actions) as the baseline.
+the same run mpe2's simple_tag_v4 (3 adversaries, 1 good agent, continuous actions) as the baseline.
 
-Run: python benchmarks/bench_env.py [--seconds 3] [--sizes 1 64 1024]
+Run: python benchmarks/bench_env.py [--seconds 3] [--sizes 1 64 1024]   (--quick: CI-sized, tests/test_benchmarks_run.py)
 Each figure is the best of ``--repeats`` timed windows (the machine is shared and noisy).
 """
 
@@ -44,9 +44,9 @@ def bench_pursuit_evasion(batch: int, seconds: float, repeats: int, evader: str)
 
 
 def bench_mpe2(seconds: float, repeats: int) -> float:
-    from mpe2 import simple_tag_v3
+    from mpe2 import simple_tag_v4
 
-    env = simple_tag_v3.parallel_env(num_good=1, num_adversaries=3, continuous_actions=True, max_cycles=2500)
+    env = simple_tag_v4.parallel_env(num_good=1, num_adversaries=3, continuous_actions=True, max_cycles=2500)
     env.reset(seed=0)
     spaces = {agent: env.action_space(agent) for agent in env.possible_agents}
     for space in spaces.values():
@@ -66,10 +66,13 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--sizes", type=int, nargs="+", default=[1, 64, 1024])
     parser.add_argument("--evader", default="voronoi")
+    parser.add_argument("--quick", action="store_true", help="CI-sized: 0.05 s windows, B = 1 and 8")
     args = parser.parse_args()
+    if args.quick:
+        args.seconds, args.repeats, args.sizes = 0.05, 1, [1, 8]
     print(f"machine: {platform.machine()} {platform.processor() or ''}, python {platform.python_version()}")
     baseline = bench_mpe2(args.seconds, args.repeats)
-    print(f"mpe2 simple_tag_v3 (1 env): {baseline:,.0f} env-steps/s")
+    print(f"mpe2 simple_tag_v4 (1 env): {baseline:,.0f} env-steps/s")
     for batch in args.sizes:
         rate = bench_pursuit_evasion(batch, args.seconds, args.repeats, args.evader)
         ratio = rate / baseline

@@ -2,6 +2,7 @@
 
     python benchmarks/bench_eval.py                  # scripted policies, 3 x 500 episodes each
     python benchmarks/bench_eval.py --model run_dir  # a trained model as well
+    python benchmarks/bench_eval.py --quick          # CI-sized (tests/test_benchmarks_run.py)
 
 An untrained model rarely captures, so its episodes run to the 2500-step limit: the worst case.
 """
@@ -23,7 +24,11 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=500)
     parser.add_argument("--conditions", type=int, nargs="+", default=[1, 2, 3])
     parser.add_argument("--model", help="a MADDPG zip or run directory to time too")
+    parser.add_argument("--max-steps", type=int, default=2500, help="time limit in steps (the protocol's 2500)")
+    parser.add_argument("--quick", action="store_true", help="CI-sized: 4 episodes of condition 1, 100 steps")
     args = parser.parse_args()
+    if args.quick:
+        args.episodes, args.conditions, args.max_steps = 4, [1], 100
     torch.set_num_threads(1)
     policies = [ScriptedPursuerPolicy("pure_pursuit"), ScriptedPursuerPolicy("encircle")]
     if args.model:
@@ -34,7 +39,7 @@ def main() -> None:
         total = 0.0
         for condition in args.conditions:
             start = time.perf_counter()
-            row = evaluate_policy_on_condition(policy, condition, n_episodes=args.episodes)
+            row = evaluate_policy_on_condition(policy, condition, n_episodes=args.episodes, max_steps=args.max_steps)
             wall = time.perf_counter() - start
             total += wall
             steps = int(np.sum(np.asarray(row.episodes["time_s"]) / row.dt).round())

@@ -1,0 +1,29 @@
+"""Each benchmark script runs in its CI-sized form (--quick), so that a renamed dependency (mpe2's simple_tag_v3 ->
+v4) fails a test instead of a user. The figures themselves are not checked here (docs/benchmarks.md)."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+
+
+def _run(script, *args):
+    result = subprocess.run(
+        [sys.executable, str(BENCHMARKS / script), *args], capture_output=True, text=True, timeout=240
+    )
+    assert result.returncode == 0, result.stderr[-2000:]
+    return result.stdout
+
+
+def test_bench_env_quick():
+    pytest.importorskip("mpe2", reason="the [bench] extra (mpe2) is not installed")
+    out = _run("bench_env.py", "--quick")
+    assert "mpe2 simple_tag_v4" in out and "B=    8" in out
+
+
+def test_bench_eval_quick():
+    out = _run("bench_eval.py", "--quick")
+    assert "| pure_pursuit | 1 | 4 |" in out and "| encircle | all | 4 |" in out
