@@ -1,7 +1,7 @@
 """Simulator throughput: env-steps/s of PursuitEvasionVecEnv (exact Voronoi evader) at B = 1, 64, 1024, and in
 the same run mpe2's simple_tag_v4 (3 adversaries, 1 good agent, continuous actions) as the baseline.
 
-Run: python benchmarks/bench_env.py [--seconds 3] [--sizes 1 64 1024]   (--quick: CI-sized, tests/test_benchmarks_run.py)
+Run: python benchmarks/bench_env.py [--seconds 3] [--sizes 1 64 1024]   (--quick: CI-sized, tested)
 Each figure is the best of ``--repeats`` timed windows (the machine is shared and noisy).
 """
 
