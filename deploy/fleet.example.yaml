@@ -38,7 +38,7 @@ speeds:
 
 control:
   rate: auto             # control ticks per second; auto = 1 / (simulator step x time scale)
-  command_timeout: 0.1   # deadline of every tread command, s
+  command_timeout: auto  # cap on each tread command's deadline, s; auto = the rest of the control period
   connect_timeout: 15.0  # deadline of connecting to every robot, s
   first_pose_timeout: 5.0  # every robot must be seen within this before an episode starts, s
 
@@ -49,7 +49,7 @@ safety:
   geofence_margin: 0.1   # never predicted closer than this to the arena edge within one period, m
   geofence_mode: pivot   # pivot (stop moving forward, keep turning) | stop (stop the robot)
   min_battery_volts: 3.6 # stop below this battery voltage, V
-  max_tick_overrun: 0.0  # allowed tick duration beyond the period, as a fraction of it
+  max_tick_overrun: 0.25 # a tick may start, and end past its period, this fraction of a period late
 
 vector:
   control_level: default # default (robot's own safety reactions win) | override

@@ -169,8 +169,10 @@ class SafetySpec:
         cross within one control period.
     :param geofence_mode: ``"stop"`` (stop the robot) or ``"pivot"`` (keep its turn, zero its speed).
     :param min_battery_volts: stop when a robot's battery falls below this, volts.
-    :param max_tick_overrun: a tick may take this fraction of the control period longer than the period
-        before it counts as an overrun (which stops the robots).
+    :param max_tick_overrun: a tick may start this fraction of the control period late, and end this
+        fraction of a period after the period it was due in, before it counts as an overrun (which stops
+        the robots). The default 0.25 absorbs scheduling jitter; wheel-command deadlines stay inside the
+        period whatever its value (see ``FleetConfig.command_timeout``).
     """
 
     stale_frames: int = 3
@@ -179,7 +181,7 @@ class SafetySpec:
     geofence_margin: float = 0.1
     geofence_mode: str = "pivot"
     min_battery_volts: float = 3.6
-    max_tick_overrun: float = 0.0
+    max_tick_overrun: float = 0.25
 
 
 @dataclass(frozen=True)
@@ -220,7 +222,9 @@ class FleetConfig:
     :param pursuer_speed: pursuers' real constant speed, m/s; ``None``: the fastest that never saturates.
     :param speed_margin: fraction of the tread limit the ``None`` speed may use at full turn.
     :param control_rate: control frequency, Hz; ``None``: from the time scale (1 / scaled sim step).
-    :param command_timeout: deadline of every tread command, seconds.
+    :param command_timeout: cap on the deadline of every tread command, seconds; ``None``: the rest of
+        the control period (a reply may arrive until the next tick is due; a robot that does not answer
+        by then is stopped within that period).
     :param connect_timeout: deadline of connecting to the fleet, seconds.
     :param first_pose_timeout: how long to wait for every robot to be seen before an episode, seconds.
     :param safety: stop thresholds.
@@ -242,7 +246,7 @@ class FleetConfig:
     pursuer_speed: float | None = None
     speed_margin: float = 0.9
     control_rate: float | None = None
-    command_timeout: float = 0.1
+    command_timeout: float | None = None
     connect_timeout: float = 15.0
     first_pose_timeout: float = 5.0
     safety: SafetySpec = field(default_factory=SafetySpec)
@@ -445,7 +449,7 @@ def fleet_config_from_dict(data: Any, source: str | None = None, base_dir: Path 
         f"{where}: control",
         {
             "rate": _auto_or_positive,
-            "command_timeout": _positive,
+            "command_timeout": _auto_or_positive,
             "connect_timeout": _positive,
             "first_pose_timeout": _positive,
         },

@@ -20,10 +20,14 @@ class PoseFrame:
     :param timestamp: ``time.monotonic()`` seconds at which the frame was captured (not processed).
     :param poses: tag id -> ``np.array([x, y, yaw])`` in arena coordinates (metres, radians in [-pi, pi)).
         A robot whose tag was not detected in this frame is absent.
+    :param detection_time: seconds the tag detector spent on this frame (0 for a source without a
+        detector). The control loop stops the fleet when it exceeds the control period: such a detector
+        cannot keep the poses fresh.
     """
 
     timestamp: float
     poses: Mapping[int, np.ndarray] = field(default_factory=dict)
+    detection_time: float = 0.0
 
 
 @runtime_checkable
@@ -31,7 +35,11 @@ class PoseSource(Protocol):
     """Anything that reports robot poses: an overhead camera, a motion-capture system, a simulation."""
 
     def read(self, timeout: float) -> PoseFrame | None:
-        """The newest frame not returned before, waiting at most ``timeout`` s; ``None`` if none came."""
+        """The newest frame not returned before, waiting at most ``timeout`` s; ``None`` if none came.
+
+        The control loop calls this between ticks; a source must return within ``timeout`` (do slow work
+        such as tag detection in a thread of its own), or the loop's ticks start late.
+        """
         ...
 
     def close(self) -> None:

@@ -1,7 +1,11 @@
 """The deploy control loop: tracked poses -> each actor on its own observation -> tread commands.
 
-:class:`DeployRunner` runs fixed-rate ticks. Between ticks it consumes every camera frame (so it can
-count the frames in which a tag was missing). At each tick it:
+:class:`DeployRunner` runs fixed-rate ticks. Between ticks it takes the frames the pose source delivers
+until the next tick is due (so it can count the frames in which a tag was missing), and never past it:
+after every frame it checks the clock, and it reads at most :data:`MAX_READS_PER_TICK` times, so a fast
+camera or a slow detector cannot keep it from the next tick. A frame whose detection took longer than the
+control period, or a tick that starts later than ``safety.max_tick_overrun`` periods after it was due,
+stops every robot and ends the episode. At each tick it:
 
 1. checks the fleet's health (connection, behaviour control, battery) and the poses' freshness;
 2. converts the tracked poses to simulation units (:class:`~sb3_maddpg.deploy.scaling.ScaleMap`) and
@@ -51,7 +55,8 @@ EVENT_KINDS: tuple[str, ...] = (
     "battery_low",  # a battery below the threshold
     "fleet_error",  # a command failed (timeout, SDK exception, disconnect)
     "bad_action",  # NaN or out-of-range action
-    "tick_overrun",  # a tick took longer than the control period
+    "tick_overrun",  # a tick started or ended later than its period allows (the loop was starved)
+    "slow_detector",  # the tag detector took longer than the control period on a frame
     "geofence",  # a robot about to leave the arena was stopped (or pivoted)
     "keyboard_interrupt",
     "sigterm",
@@ -59,6 +64,9 @@ EVENT_KINDS: tuple[str, ...] = (
 )
 #: Tolerance on actions outside [-1, 1] (float32 rounding of a tanh output).
 ACTION_TOLERANCE = 1e-5
+#: Most ``PoseSource.read`` calls between two ticks: bounds the loop's work per tick even for a source
+#: that returns frames at once and forever (a camera delivers a few per period).
+MAX_READS_PER_TICK = 64
 
 
 class DeployInterrupted(KeyboardInterrupt):
@@ -322,7 +330,19 @@ class _Episode:
         self.events.append(SafetyEvent(self.tick, self.now(), kind, robot, message))
 
     def ingest(self, frame: PoseFrame) -> None:
+        """Update the tracks from one frame (an older frame than the newest seen is dropped).
+
+        A frame whose detection took longer than the control period is a fault: the tracker cannot keep
+        up with the loop, so the episode ends (before it starts, when this happens while waiting for poses).
+        """
         tracks = self.tracks
+        if frame.detection_time > self.r.period:
+            raise _Abort(
+                "slow_detector",
+                None,
+                f"tag detection took {frame.detection_time:.3f} s > control period {self.r.period:.3f} s "
+                "(lower the camera resolution or raise camera.decimate)",
+            )
         if frame.timestamp <= tracks.latest_frame:
             return
         tracks.latest_frame = frame.timestamp
@@ -340,19 +360,24 @@ class _Episode:
         tracks.missed = np.where(seen, 0, tracks.missed + 1)
 
     def pump(self, until: float) -> None:
-        """Consume every frame that arrives until clock time ``until`` (at least one non-blocking read)."""
+        """Take the frames that arrive until clock time ``until``, but never run past it.
+
+        At least one read (non-blocking when ``until`` has passed), then more while time is left, at most
+        :data:`MAX_READS_PER_TICK`. The clock is checked after every frame: a source whose frames keep
+        coming (a camera faster than its detector) can delay the tick by one read at most.
+        """
         clock, source = self.r.clock, self.r.pose_source
-        while True:
+        for _ in range(MAX_READS_PER_TICK):
             before = clock.now()
             frame = source.read(timeout=max(until - before, 0.0))
             if frame is not None:
                 self.ingest(frame)
-                continue
             now = clock.now()
             if now >= until:
                 return
-            if now == before:  # a source that returns at once: wait out the rest ourselves
-                clock.sleep(until - now)
+            if frame is None and now == before:  # a source that returns at once: wait out the rest ourselves
+                break
+        clock.sleep(until - clock.now())
 
     def stale(self) -> list[tuple[str, str]]:
         s = self.r.config.safety
@@ -421,6 +446,12 @@ class _Episode:
         r, cfg, tracks = self.r, self.r.config, self.tracks
         start = r.clock.now()
         row: dict[str, Any] = {"time": start - self.t0, "late": start - scheduled}
+        allowed_late = r.period * cfg.safety.max_tick_overrun
+        if start - scheduled > allowed_late:  # the robots have held their last command too long already
+            self.log(row, hold=True)
+            raise _Abort(
+                "tick_overrun", None, f"tick started {start - scheduled:.3f} s late (allowed {allowed_late:.3f} s)"
+            )
         self.check_health()
         stale = self.stale()
         row["pose_age"] = start - tracks.seen_at
@@ -483,19 +514,25 @@ class _Episode:
         treads = self.geofence(cmd.treads, speeds[d], cmd.turn_rate, row["pose_age"][d])
         names = [r._robots[i].name for i in d]
         t_send = r.clock.now()
-        remaining = scheduled + r.period - t_send
+        # a reply may take the rest of the period (capped by control.command_timeout): a robot that does
+        # not answer is then stopped within the period of the command it missed
+        deadline = scheduled + r.period - t_send
+        if cfg.command_timeout is not None:
+            deadline = min(cfg.command_timeout, deadline)
         try:
             r.backend.send(
                 {n: (float(t[0]), float(t[1])) for n, t in zip(names, treads, strict=True)},
-                timeout=max(min(cfg.command_timeout, remaining), 1e-3),
+                timeout=max(deadline, 1e-3),
             )
         except FleetError as exc:
             raise _Abort("fleet_error", exc.robot, str(exc)) from exc
         end = r.clock.now()
         row.update(treads=treads, saturated=cmd.saturated, turn_clipped=cmd.turn_clipped, send_latency=end - t_send)
         self.log(row, hold=False)
-        if end - scheduled > r.period * (1.0 + cfg.safety.max_tick_overrun):
-            raise _Abort("tick_overrun", None, f"tick took {end - scheduled:.3f} s > period {r.period:.3f} s")
+        allowed = r.period * (1.0 + cfg.safety.max_tick_overrun)
+        if end - scheduled > allowed:
+            message = f"tick ended {end - scheduled:.3f} s after it was due (allowed {allowed:.3f} s)"
+            raise _Abort("tick_overrun", None, message)
         return False
 
     def check_actions(self, actions: np.ndarray) -> None:

@@ -235,45 +235,79 @@ class TagTracker:
         return self.poses_from_detections(self.detector.detect(grey))
 
 
+def apply_capture_settings(capture: Any, settings: Mapping[str, float]) -> list[str]:
+    """Set ``cv2.CAP_PROP_<NAME> = value`` on an opened ``cv2.VideoCapture``, in order.
+
+    :param capture: the opened capture.
+    :param settings: property name without the ``CAP_PROP_`` prefix (``"FPS"``, ``"AUTO_EXPOSURE"``...) ->
+        value. An unknown name raises ``ValueError``.
+    :return: the names the driver refused (``set`` returned False); OpenCV supports exposure and focus
+        control only on some backends and cameras, so a refusal is reported, not raised.
+    """
+    cv2 = import_cv2()
+    refused = []
+    for name, value in settings.items():
+        prop = getattr(cv2, f"CAP_PROP_{name}", None)
+        if prop is None:
+            raise ValueError(f"unknown capture property {name!r}; expected a cv2.CAP_PROP_* name such as 'FPS'")
+        if not capture.set(prop, float(value)):
+            refused.append(name)
+    return refused
+
+
 @dataclass(frozen=True)
 class TrackingStats:
     """Counters of a :class:`CameraPoseSource`.
 
     :param frames_captured: frames delivered by the capture.
-    :param frames_processed: frames run through the detector and returned by ``read``.
-    :param frames_skipped: captured frames replaced by a newer one before ``read`` took them.
+    :param frames_processed: frames run through the detector.
+    :param frames_returned: frames returned by ``read``.
+    :param frames_skipped: captured frames never returned by ``read``, because a newer frame replaced them
+        before the detector or ``read`` took them (stale frames are dropped, never queued).
     :param capture_failures: ``read()`` calls of the capture that gave no frame.
     :param detections_rejected: robot-tag detections dropped (duplicate id or bad fit).
-    :param last_error: text of the last capture failure, ``None`` if none.
+    :param last_detection_time: seconds the detector spent on the latest frame (0 before the first).
+    :param max_detection_time: the longest detection so far, seconds.
+    :param last_error: text of the last capture or detection failure, ``None`` if none.
     """
 
     frames_captured: int
     frames_processed: int
+    frames_returned: int
     frames_skipped: int
     capture_failures: int
     detections_rejected: int
+    last_detection_time: float
+    max_detection_time: float
     last_error: str | None
 
 
 class CameraPoseSource(PoseSource):
     """Poses of the tagged robots seen by an overhead camera: a :class:`~.interfaces.PoseSource`.
 
-    Each frame is stamped with ``time.monotonic()`` the moment the capture delivers it; the tags are
-    detected when :meth:`read` takes the frame. In threaded mode a background thread keeps reading the
-    camera so that its driver buffer never goes stale, and :meth:`read` processes only the newest frame
-    (older unread ones are skipped). A robot whose tag is not reliably detected is absent from that
-    frame's poses. The source owns the capture: :meth:`close` releases it.
+    Each frame is stamped with ``time.monotonic()`` the moment the capture delivers it. In threaded mode
+    (the default, and the only mode for the control loop) one background thread keeps reading the camera
+    so that its driver buffer never goes stale, and a second one runs the tag detector on the newest
+    captured frame whenever it is free; frames captured while it is busy are dropped. :meth:`read` only
+    waits for a newer detected frame, so it returns within its timeout however slow the detector is: a
+    detector slower than the control period shows in :attr:`PoseFrame.detection_time`, and the runner
+    stops the fleet on it. A robot whose tag is not reliably detected is absent from that frame's poses.
+    The source owns the capture: :meth:`close` releases it.
 
     :param camera: a camera index or stream URL/path for ``cv2.VideoCapture``, or an opened capture (any
-        object with ``read() -> (ok, frame)``, optionally ``release()``).
+        object with ``read() -> (ok, frame)``, optionally ``release()`` and ``set(prop, value)``).
     :param calibration: the floor calibration, or the path of its file.
     :param robots: the robots' tags, as a collection or a tag id -> :class:`RobotTag` mapping.
     :param detector: the detector (keep one per process); a new :class:`AprilTagDetector` if ``None``.
-    :param threaded: read the camera in a background thread (real cameras). ``False`` reads the capture in
-        :meth:`read` itself, one frame per call, and cannot interrupt a capture that blocks past ``timeout``.
+    :param threaded: capture and detect in background threads (real cameras, the control loop).
+        ``False`` reads the capture and detects in :meth:`read` itself, one frame per call, blocking the
+        caller for the detection (tests and offline use only).
     :param max_residual: see :class:`TagTracker`.
     :param retry_interval: seconds the capture thread waits after a failed read before trying again.
     :param clock: the timestamp clock (``time.monotonic``).
+    :param capture_settings: ``cv2.CAP_PROP_*`` name (without the prefix, e.g. ``"FPS"``) -> value, applied
+        to a capture opened from an index or URL (see :func:`camera_capture_settings`); a setting the
+        driver refuses is reported in :attr:`refused_settings`, not raised.
     """
 
     def __init__(
@@ -286,27 +320,35 @@ class CameraPoseSource(PoseSource):
         max_residual: float = 0.1,
         retry_interval: float = 0.05,
         clock: Callable[[], float] = time.monotonic,
+        capture_settings: Mapping[str, float] | None = None,
     ) -> None:
         self.tracker = TagTracker(calibration, robots, detector, max_residual)
         if not (math.isfinite(retry_interval) and retry_interval >= 0):
             raise ValueError(f"retry_interval must be >= 0 seconds, got {retry_interval!r}")
         self._retry_interval = float(retry_interval)
         self._clock = clock
-        self._capture = self._open(camera)
+        self.refused_settings: list[str] = []
+        self._capture = self._open(camera, dict(capture_settings or {}))
         self._camera = camera if isinstance(camera, int | str) else type(camera).__name__
         self._threaded = bool(threaded)
         self._cond = threading.Condition()
-        self._latest: tuple[int, float, np.ndarray] | None = None
-        self._seq = 0
+        self._latest: tuple[int, float, np.ndarray] | None = None  # newest captured frame
+        self._seq = 0  # frames captured
+        self._detected_seq = 0  # sequence number of the newest frame the detector took
+        self._result: tuple[int, PoseFrame] | None = None  # newest detected frame
         self._returned_seq = 0
-        self._captured = self._processed = self._failures = self._skipped = 0
+        self._captured = self._processed = self._returned = self._failures = self._skipped = 0
+        self._last_detection = self._max_detection = 0.0
         self._last_error: str | None = None
+        self._detector_error: str | None = None
         self._stop = threading.Event()
         self._closed = False
-        self._thread: threading.Thread | None = None
+        self._threads: list[threading.Thread] = []
         if self._threaded:
-            self._thread = threading.Thread(target=self._capture_loop, name="CameraPoseSource", daemon=True)
-            self._thread.start()
+            for target, name in ((self._capture_loop, "capture"), (self._detect_loop, "detect")):
+                thread = threading.Thread(target=target, name=f"CameraPoseSource-{name}", daemon=True)
+                thread.start()
+                self._threads.append(thread)
 
     @classmethod
     def from_config(
@@ -331,7 +373,7 @@ class CameraPoseSource(PoseSource):
             camera = int(camera)
         return cls(camera, calibration_file, robot_tags_from_ids(tag_ids, tag_size, tag_height), **kwargs)
 
-    def _open(self, camera: int | str | FrameCapture) -> FrameCapture:
+    def _open(self, camera: int | str | FrameCapture, settings: dict[str, float]) -> FrameCapture:
         if isinstance(camera, bool) or not isinstance(camera, int | str):
             if not callable(getattr(camera, "read", None)):
                 raise TypeError(
@@ -344,9 +386,8 @@ class CameraPoseSource(PoseSource):
             raise OSError(f"cv2.VideoCapture could not open camera {camera!r}")
         if isinstance(camera, int):
             width, height = self.tracker.calibration.intrinsics.image_size
-            capture.set(cv2.CAP_PROP_FRAME_WIDTH, width)
-            capture.set(cv2.CAP_PROP_FRAME_HEIGHT, height)
-            capture.set(cv2.CAP_PROP_BUFFERSIZE, 1)
+            settings = {"FRAME_WIDTH": width, "FRAME_HEIGHT": height, "BUFFERSIZE": 1, **settings}
+        self.refused_settings = apply_capture_settings(capture, settings)
         return capture
 
     def _grab(self) -> tuple[float, np.ndarray] | None:
@@ -366,6 +407,17 @@ class CameraPoseSource(PoseSource):
             self._captured += 1
         return stamp, frame  # type: ignore[return-value]
 
+    def _detect(self, stamp: float, frame: np.ndarray) -> PoseFrame:
+        """Run the tracker on one frame and count it; the frame carries the detection's duration."""
+        started = time.perf_counter()
+        poses = self.tracker.poses(frame)
+        spent = time.perf_counter() - started
+        with self._cond:
+            self._processed += 1
+            self._last_detection = spent
+            self._max_detection = max(self._max_detection, spent)
+        return PoseFrame(timestamp=stamp, poses=poses, detection_time=spent)
+
     def _capture_loop(self) -> None:
         while not self._stop.is_set():
             grabbed = self._grab()
@@ -373,16 +425,40 @@ class CameraPoseSource(PoseSource):
                 self._stop.wait(self._retry_interval)
                 continue
             with self._cond:
-                if self._latest is not None and self._latest[0] > self._returned_seq:
-                    self._skipped += 1
+                if self._latest is not None and self._latest[0] > self._detected_seq:
+                    self._skipped += 1  # the detector was busy: drop the older frame, never queue it
                 self._seq += 1
                 self._latest = (self._seq, grabbed[0], grabbed[1])
                 self._cond.notify_all()
 
-    def read(self, timeout: float) -> PoseFrame | None:
-        """The newest frame not returned before, waiting at most ``timeout`` s; ``None`` if none came.
+    def _detect_loop(self) -> None:
+        """Detect on the newest captured frame whenever the detector is free (older ones are dropped)."""
+        while True:
+            with self._cond:
+                while not self._closed and (self._latest is None or self._latest[0] <= self._detected_seq):
+                    self._cond.wait()
+                if self._closed:
+                    return
+                seq, stamp, frame = self._latest  # type: ignore[misc]
+                self._detected_seq = seq
+            try:
+                result = self._detect(stamp, frame)
+            except Exception as exc:  # a frame of the wrong size, a detector error: read() reports it
+                with self._cond:
+                    self._detector_error = self._last_error = f"tag detection failed: {type(exc).__name__}: {exc}"
+                    self._cond.notify_all()
+                return
+            with self._cond:
+                if self._result is not None and self._result[0] > self._returned_seq:
+                    self._skipped += 1  # read() did not take the previous result: it is stale now
+                self._result = (seq, result)
+                self._cond.notify_all()
 
-        Detection runs in the calling thread, after the wait.
+    def read(self, timeout: float) -> PoseFrame | None:
+        """The newest detected frame not returned before, waiting at most ``timeout`` s; ``None`` if none came.
+
+        In threaded mode this never runs the detector, so it returns within ``timeout``. Raises
+        ``RuntimeError`` after :meth:`close`, or once the detector thread has failed (the message says why).
         """
         if self._closed:
             raise RuntimeError("CameraPoseSource.read() after close()")
@@ -390,21 +466,24 @@ class CameraPoseSource(PoseSource):
             grabbed = self._grab()
             if grabbed is None:
                 return None
-            stamp, frame = grabbed
-        else:
-            deadline = time.monotonic() + max(float(timeout), 0.0)
             with self._cond:
-                while self._latest is None or self._latest[0] <= self._returned_seq:
-                    remaining = deadline - time.monotonic()
-                    if remaining <= 0 or self._closed:
-                        return None
-                    self._cond.wait(remaining)
-                seq, stamp, frame = self._latest
-                self._returned_seq = seq
-        poses = self.tracker.poses(frame)
+                self._seq += 1
+                self._detected_seq = self._returned_seq = self._seq
+                self._returned += 1
+            return self._detect(*grabbed)
+        deadline = time.monotonic() + max(float(timeout), 0.0)
         with self._cond:
-            self._processed += 1
-        return PoseFrame(timestamp=stamp, poses=poses)
+            while self._result is None or self._result[0] <= self._returned_seq:
+                if self._detector_error is not None:
+                    raise RuntimeError(self._detector_error)
+                remaining = deadline - time.monotonic()
+                if remaining <= 0 or self._closed:
+                    return None
+                self._cond.wait(remaining)
+            seq, frame = self._result
+            self._returned_seq = seq
+            self._returned += 1
+        return frame
 
     @property
     def stats(self) -> TrackingStats:
@@ -413,22 +492,25 @@ class CameraPoseSource(PoseSource):
             return TrackingStats(
                 frames_captured=self._captured,
                 frames_processed=self._processed,
+                frames_returned=self._returned,
                 frames_skipped=self._skipped,
                 capture_failures=self._failures,
                 detections_rejected=self.tracker.rejected,
+                last_detection_time=self._last_detection,
+                max_detection_time=self._max_detection,
                 last_error=self._last_error,
             )
 
     def close(self) -> None:
-        """Stop the capture thread and release the capture. Idempotent."""
+        """Stop the capture and detector threads and release the capture. Idempotent."""
         if self._closed:
             return
-        self._closed = True
         self._stop.set()
         with self._cond:
+            self._closed = True
             self._cond.notify_all()
-        if self._thread is not None:
-            self._thread.join(timeout=2.0)
+        for thread in self._threads:
+            thread.join(timeout=2.0)
         release = getattr(self._capture, "release", None)
         if callable(release):
             release()

@@ -248,8 +248,9 @@ def test_hang_times_out_and_stops_within_the_tick():
     runner, fleet, _ = setup(config, faults=[Fault("hang", "p0", start=2.0)])
     result = run(runner, max_steps=50)
     assert result.events[-1].kind == "fleet_error" and "timed out" in result.events[-1].message
-    hung_tick = min(r.time for r in fleet.command_log if r.time >= 2.0 - EPS and not r.delivered)
-    tick_start = hung_tick - config.command_timeout
+    hung_tick = len(result.log["deploy_time"])  # the tick whose command went unanswered (not logged)
+    tick_start = float(result.log["deploy_clock_start"]) + hung_tick * runner.period
+    assert min(r.time for r in fleet.command_log if r.time >= 2.0 - EPS and not r.delivered) > tick_start
     assert first_stop(fleet, 2.0) - tick_start <= runner.period + EPS
     assert_all_stopped(fleet, ("p1", "p2"))
 

@@ -519,12 +519,14 @@ def test_camera_pose_source_threaded_returns_the_newest_frame(scene) -> None:
         assert frame.timestamp == pytest.approx(capture.delivered_at[2], abs=0.02)
         assert source.read(timeout=0.05) is None  # nothing new since
         stats = source.stats
-        assert (stats.frames_captured, stats.frames_processed, stats.frames_skipped) == (3, 2, 1)
+        assert (stats.frames_captured, stats.frames_returned, stats.frames_skipped) == (3, 2, 1)
+        assert stats.frames_processed in (2, 3)  # the detector may or may not have taken the older one
+        assert 0 < stats.last_detection_time <= stats.max_detection_time
         assert stats.capture_failures > 0  # the empty reads in between
     finally:
         source.close()
     assert capture.released.is_set()
-    assert not source._thread.is_alive()
+    assert not any(thread.is_alive() for thread in threading.enumerate() if thread.name.startswith("CameraPose"))
 
 
 def test_camera_pose_source_rejects_a_non_capture(scene) -> None:
