@@ -4,7 +4,7 @@ The main CLI (``sb3_maddpg.cli``) calls :func:`add_deploy_subparser` and :func:`
 ``python -m sb3_maddpg.deploy`` runs the same command on its own.
 
 Exit status: 0 every episode ran to capture or time-out, 1 a safety stop ended an episode, 2 bad
-arguments or configuration, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
+arguments or configuration, 130 interrupted (Ctrl-C, Space or Esc), 143 terminated (SIGTERM).
 """
 
 from __future__ import annotations
@@ -21,6 +21,15 @@ import numpy as np
 
 EXIT_OK, EXIT_SAFETY, EXIT_USAGE, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
 
+#: ``deploy --help``'s last words: how to stop, and what the robots do afterwards.
+HELP_EPILOG = """\
+stopping:
+  Ctrl-C, Space or Esc stops every robot at once (Space/Esc when the terminal is this program's
+  standard input); SIGTERM does the same. On the robots, every episode waits for Enter first
+  (--yes: no prompts). Every exit path sends a stop to every robot, and the program names any
+  robot whose stop was not confirmed: a Vector keeps its last wheel speeds until told otherwise,
+  so stop such a robot by hand. What a Vector does after the program ends: docs/hardware.md."""
+
 
 def add_deploy_subparser(subparsers: Any) -> argparse.ArgumentParser:
     """Add the ``deploy`` command to an ``argparse`` sub-parsers object; returns its parser."""
@@ -28,6 +37,8 @@ def add_deploy_subparser(subparsers: Any) -> argparse.ArgumentParser:
         "deploy",
         help="run a trained (or scripted) pursuer policy on robots or on the simulated fleet",
         description=__doc__.split("\n\n")[0],
+        epilog=HELP_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     configure_parser(parser)
     return parser
@@ -51,7 +62,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> argparse.ArgumentParser
     )
     parser.add_argument("--max-steps", type=int, help="tick limit per episode (default: the scenario's)")
     parser.add_argument("--realtime", action="store_true", help="--simulated at wall-clock speed")
-    parser.add_argument("--yes", action="store_true", help="do not wait for Enter between real episodes")
+    parser.add_argument("--yes", action="store_true", help="do not wait for Enter before each episode on the robots")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     parser.set_defaults(func=run_deploy)
     return parser
@@ -96,6 +107,19 @@ def _print_table(rows: list[dict[str, Any]], out: Callable[[str], None]) -> None
     out(f"capture rate: {len(captured)}/{len(rows)}")
 
 
+def _report_stop(runner: Any, err: Any) -> None:
+    """Say whether every robot confirmed the stop sent when the runner exited, naming those that did not."""
+    if runner is None:
+        return
+    unreached = runner.unreached_on_exit
+    if not unreached:
+        print("deploy: every robot confirmed its stop", file=err)
+        return
+    for name, why in unreached.items():
+        message = f"robot {name} did NOT confirm its stop ({why}); it may still be moving: stop it by hand"
+        print(f"deploy: {message}", file=err)
+
+
 def run_deploy(args: argparse.Namespace) -> int:
     """Run the deploy command; returns the exit status (see the module docstring)."""
     from sb3_maddpg.deploy.clock import MonotonicClock, VirtualClock
@@ -108,6 +132,7 @@ def run_deploy(args: argparse.Namespace) -> int:
     )
     from sb3_maddpg.deploy.policies import make_policy
     from sb3_maddpg.deploy.runner import DeployInterrupted, DeployRunner, random_placement
+    from sb3_maddpg.deploy.stop_keys import STOP_HELP, StopKeys
 
     err = sys.stderr
     if (args.model is None) == (args.policy is None):
@@ -132,6 +157,7 @@ def run_deploy(args: argparse.Namespace) -> int:
 
     rows: list[dict[str, Any]] = []
     status = EXIT_OK
+    runner: DeployRunner | None = None
     try:
         if args.simulated:
             clock = MonotonicClock() if args.realtime else VirtualClock()
@@ -145,15 +171,18 @@ def run_deploy(args: argparse.Namespace) -> int:
             print(
                 f"deploy: {len(config.pursuers)} pursuers, control period {runner.period:.3f} s, "
                 f"pursuer speed {runner.scale.pursuer_speed * 1000:.0f} mm/s, "
-                f"{'simulated fleet' if args.simulated else 'robots'}",
+                f"{'simulated fleet' if args.simulated else 'robots'}; {STOP_HELP}",
                 file=err,
             )
             for episode in range(args.episodes):
                 if args.simulated:
                     fleet.reset(random_placement(config, rng))
-                elif episode > 0 and not args.yes:
-                    input(f"episode {episode}: place the robots, then press Enter (Ctrl-C to stop) ")
-                result = runner.run_episode(args.max_steps, _log_path(args.log, episode, args.episodes))
+                elif not args.yes:
+                    place = "place the robots, then " if episode > 0 else ""
+                    input(f"episode {episode}: {place}press Enter to start ({STOP_HELP}) ")
+                print(f"deploy: episode {episode} running; {STOP_HELP}", file=err)
+                with StopKeys():
+                    result = runner.run_episode(args.max_steps, _log_path(args.log, episode, args.episodes))
                 rows.append(_summary(result, episode))
                 if result.aborted:
                     status = EXIT_SAFETY
@@ -162,14 +191,17 @@ def run_deploy(args: argparse.Namespace) -> int:
                         break
     except (FleetConfigError, RuntimeError) as exc:
         print(f"deploy: {exc}", file=err)
+        _report_stop(runner, err)
         return EXIT_USAGE if isinstance(exc, FleetConfigError) else EXIT_SAFETY
     except KeyboardInterrupt as exc:
         terminated = isinstance(exc, DeployInterrupted) and exc.signum == signal.SIGTERM
-        print(f"deploy: {'terminated' if terminated else 'interrupted'}; robots stopped", file=err)
+        print(f"deploy: {'terminated' if terminated else 'interrupted'}; stop sent to every robot", file=err)
         status = EXIT_TERMINATED if terminated else EXIT_INTERRUPTED
     except Exception as exc:  # connection failures and the like, after the robots were stopped
         print(f"deploy: {type(exc).__name__}: {exc}", file=err)
+        _report_stop(runner, err)
         return EXIT_SAFETY
+    _report_stop(runner, err)
     if args.json:
         print(json.dumps({"episodes": rows, "exit_status": status}, indent=2))
     else:
@@ -179,6 +211,11 @@ def run_deploy(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m sb3_maddpg.deploy``."""
-    parser = argparse.ArgumentParser(prog="python -m sb3_maddpg.deploy", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m sb3_maddpg.deploy",
+        description=__doc__.split("\n\n")[0],
+        epilog=HELP_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     configure_parser(parser)
     return run_deploy(parser.parse_args(argv))

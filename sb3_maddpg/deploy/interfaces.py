@@ -103,8 +103,12 @@ class FleetBackend(Protocol):
         """Set tread speeds of the named robots, all within ``timeout`` s; raise :class:`FleetError`."""
         ...
 
-    def stop_all(self) -> None:
-        """Stop every robot's motors. Never raises; best effort on every robot even if some fail."""
+    def stop_all(self) -> dict[str, str]:
+        """Send a stop to every robot, healthy or not. Never raises.
+
+        :return: robot name -> why its stop was not confirmed (unreachable, no reply, control lost), for
+            every robot that may still be moving; empty when every robot confirmed its stop.
+        """
         ...
 
     def health(self) -> Mapping[str, RobotHealth]:

@@ -111,6 +111,8 @@ class EpisodeResult:
     :param log: the per-tick log: the simulator's episode log (``pursuit_evasion.episode_log``, simulation
         units) plus ``deploy_*`` keys.
     :param log_path: where the log was written, if it was.
+    :param unreached: robots whose stop at the end of the episode was not confirmed -> why (they may
+        still be moving: stop them by hand).
     """
 
     status: str
@@ -121,6 +123,7 @@ class EpisodeResult:
     events: list[SafetyEvent] = field(default_factory=list)
     log: dict[str, np.ndarray] = field(default_factory=dict)
     log_path: Path | None = None
+    unreached: dict[str, str] = field(default_factory=dict)
 
     @property
     def captured(self) -> bool:
@@ -209,6 +212,8 @@ class DeployRunner:
         self._entered = False
         self._saved_handlers: dict[int, Any] = {}
         self.last_result: EpisodeResult | None = None
+        #: robots whose stop on leaving the ``with`` block was not confirmed -> why (see :meth:`stop_every_robot`)
+        self.unreached_on_exit: dict[str, str] = {}
 
     # --- context manager -----------------------------------------------------------------------------
     def __enter__(self) -> DeployRunner:
@@ -228,12 +233,19 @@ class DeployRunner:
     ) -> None:
         self._shutdown()
 
+    def stop_every_robot(self) -> dict[str, str]:
+        """Send a stop to every robot of the backend, healthy or not.
+
+        :return: robot name -> why its stop was not confirmed (it may still be moving); empty if none.
+        """
+        return dict(self.backend.stop_all() or {})
+
     def _shutdown(self) -> None:
         """Stop and close everything with signals masked, then restore the previous handlers."""
         for signum in self._saved_handlers:
             signal.signal(signum, signal.SIG_IGN)
         try:
-            self.backend.stop_all()
+            self.unreached_on_exit = self.stop_every_robot()
             self.backend.close()
         finally:
             try:
@@ -265,14 +277,10 @@ class DeployRunner:
         interrupt: BaseException | None = None
         try:
             episode.run(ticks)
-            if episode.status == "timeout":
-                self.backend.stop_all()
         except _Abort as abort:
-            self.backend.stop_all()
             episode.event(abort.kind, abort.robot, abort.message)
             episode.status = "aborted"
         except KeyboardInterrupt as exc:
-            self.backend.stop_all()
             kind = (
                 "sigterm"
                 if isinstance(exc, DeployInterrupted) and exc.signum == signal.SIGTERM
@@ -282,10 +290,11 @@ class DeployRunner:
             episode.status = "interrupted"
             interrupt = exc
         except Exception as exc:
-            self.backend.stop_all()
             episode.event("exception", None, f"{type(exc).__name__}: {exc}")
             episode.status = "aborted"
             interrupt = exc
+        finally:  # every way out of an episode ends with a stop sent to every robot
+            episode.unreached = self.stop_every_robot()
         result = episode.result()
         if log_path is not None:
             result.log_path = save_episode_log(log_path, result.log)
@@ -321,6 +330,7 @@ class _Episode:
         self.holding_since: float | None = None
         self.fenced: set[str] = set()
         self.rows: list[dict[str, Any]] = []
+        self.unreached: dict[str, str] = {}
 
     # --- helpers -------------------------------------------------------------------------------------
     def now(self) -> float:
@@ -595,6 +605,7 @@ class _Episode:
             saturation_events=self.saturation,
             events=list(self.events),
             log=self.build_log(),
+            unreached=dict(self.unreached),
         )
 
     def build_log(self) -> dict[str, np.ndarray]:
@@ -653,6 +664,7 @@ class _Episode:
             "deploy_event_kind": np.array([e.kind for e in ev], dtype=str),
             "deploy_event_robot": np.array([e.robot or "" for e in ev], dtype=str),
             "deploy_event_message": np.array([e.message for e in ev], dtype=str),
+            "deploy_unreached_robots": np.array(sorted(self.unreached), dtype=str),
         }
         pursuers, evader = sim[:, r._pursuer_idx], sim[:, r._evader_idx]
         return make_episode_log(pursuers, evader, frame_config, self.status == "captured", **deploy)

@@ -311,18 +311,28 @@ class SimulatedFleet:
         """The backend contract (as ``VectorFleet``): :func:`~sb3_maddpg.deploy.drive.validate_treads`."""
         return validate_treads(treads, self.robot_names, self.limits.tread_limit)
 
-    def stop_all(self) -> None:
-        """Zero every reachable robot's treads (after the command latency). Never raises."""
+    def stop_all(self) -> dict[str, str]:
+        """Zero every reachable robot's treads (after the command latency). Never raises.
+
+        :return: robot name -> why its stop did not reach it (a robot that keeps its treads).
+        """
+        unreached: dict[str, str] = {}
         try:
             self._advance()
             commands = []
             for name in self.robot_names:
-                reachable = self._connected and not self._fault("hang", name)
-                reachable = reachable and self._command_error(name) is None
-                commands.append((name, 0.0, 0.0, reachable))
+                if not self._connected:
+                    unreached[name] = "not connected"
+                elif self._fault("hang", name):
+                    unreached[name] = "stop: no reply"
+                elif (error := self._command_error(name)) is not None:
+                    unreached[name] = error
+                commands.append((name, 0.0, 0.0, name not in unreached))
             self._queue(commands, stop=True)
         except Exception as exc:  # stop_all must never raise
             self._last_error = [f"stop_all failed: {exc}"] * len(self._robots)
+            unreached = dict.fromkeys(self.robot_names, f"stop_all failed: {exc}")
+        return unreached
 
     def health(self) -> Mapping[str, RobotHealth]:
         """Connection, control, battery and last error of every robot."""

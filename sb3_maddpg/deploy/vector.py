@@ -487,33 +487,43 @@ class VectorFleet:
         return None
 
     # -- stop ------------------------------------------------------------------------------------------------
-    def stop_all(self) -> None:
+    def stop_all(self) -> dict[str, str]:
         """Send ``stop_all_motors`` to every robot at once; wait at most ``stop_timeout`` s. Never raises.
 
-        Robots that lost behaviour control are skipped: the SDK would hold their stop until control came
-        back (up to 10 s), and meanwhile the robot's own behaviours drive it. Robots that stopped answering
-        are still tried (they may still be driving their last command).
+        Robots that stopped answering or whose link looks lost are still sent the stop (they may still be
+        driving their last command). Robots that lost behaviour control are not: the SDK would hold their
+        stop until control came back (up to 10 s), and meanwhile the robot's own behaviours drive it.
+
+        :return: robot name -> why its stop was not confirmed, for every robot not known to be stopped.
         """
+        unreached: dict[str, str] = {}
         try:
             deadline = time.monotonic() + self.stop_timeout
             futures: dict[str, concurrent.futures.Future] = {}
             for name, link in self._links.items():
                 robot = link.robot
                 if robot is None:
+                    unreached[name] = "not connected"
                     continue
                 if not link.has_control():
+                    unreached[name] = "behaviour control lost: the robot's own behaviours drive it"
                     logger.warning("Vector %s: stop skipped, behaviour control is lost", name)
                     continue
                 try:
                     futures[name] = robot.motors.stop_all_motors()
                 except Exception as exc:
-                    link.record(f"stop failed ({_describe(exc)})", link_failed=False)
+                    unreached[name] = f"stop failed ({_describe(exc)})"
+                    link.record(unreached[name], link_failed=False)
             for name, future in futures.items():
                 error = self._await(self._links[name], future, deadline, self.stop_timeout, "stop")
                 if error is not None:
+                    unreached[name] = error
                     logger.warning("Vector %s: %s", name, error)
-        except Exception:  # stop_all must never raise
+        except Exception as exc:  # stop_all must never raise
             logger.exception("stop_all failed")
+            for name in self.robot_names:
+                unreached.setdefault(name, f"stop_all failed ({_describe(exc)})")
+        return {name: unreached[name] for name in self.robot_names if name in unreached}
 
     # -- health ----------------------------------------------------------------------------------------------
     def health(self) -> dict[str, RobotHealth]:

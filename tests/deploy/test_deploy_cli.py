@@ -170,7 +170,7 @@ def test_python_dash_m_and_sigterm_stops_the_robots(tmp_path):
     finally:
         proc.kill()
     assert proc.returncode == 143, err
-    assert "terminated; robots stopped" in err
+    assert "terminated; stop sent to every robot" in err and "every robot confirmed its stop" in err
     log = load_episode_log(tmp_path / "ep.npz")
     assert list(log["deploy_event_kind"])[-1] == "sigterm"
     assert len(log["deploy_time"]) >= 3  # it really ran at ~5.5 Hz for about a second

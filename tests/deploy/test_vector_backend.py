@@ -83,7 +83,7 @@ def test_send_moves_the_robot_and_stop_all_stops_it(fake, fleet):
     fleet.send({"p0": (-23.0, 23.0)}, timeout=0.5)  # spin in place at 1 rad/s
     t1 = fake.commands[-1][0]
     time.sleep(0.4)
-    fleet.stop_all()
+    assert fleet.stop_all() == {}  # confirmed
     assert fake.treads == (0.0, 0.0)
     t2 = fake.commands[-1][0]
     expected = integrate_treads(np.zeros(3), 100.0, 100.0, t1 - t0, 46.0)
@@ -138,8 +138,8 @@ def test_disconnect_is_detected_and_stop_all_never_raises(fake, fleet):
     health = fleet.health()["p0"]
     assert not health.connected and not health.has_control and not health.ok
     t0 = time.monotonic()
-    fleet.stop_all()
-    fleet.stop_all()
+    assert list(fleet.stop_all()) == ["p0"]  # tried, and reported as not confirmed
+    assert "p0" in fleet.stop_all()
     assert time.monotonic() - t0 < 2 * FAST["stop_timeout"] + 0.2
     threads_before_close = sdk_threads()
     t0 = time.monotonic()
@@ -163,8 +163,9 @@ def test_control_loss_is_detected_and_refused_at_once(fake, fleet):
     assert len(fake.commands) == n_commands
     stops = fake.calls("StopAllMotors")
     t0 = time.monotonic()
-    fleet.stop_all()  # skipped: the SDK would hold it up to 10 s waiting for control
+    unreached = fleet.stop_all()  # skipped: the SDK would hold it up to 10 s waiting for control
     assert time.monotonic() - t0 < 0.05
+    assert "behaviour control lost" in unreached["p0"]
     assert fake.calls("StopAllMotors") == stops
     t0 = time.monotonic()
     fleet.close()
