@@ -8,7 +8,7 @@ arena:
 
 scenario:
   condition: 1           # Table 3 condition (1, 2, 3): sets the evader's speed and turn-rate ratio
-  observation: encircle  # observation the policy was trained on: encircle | standard
+  observation: paper  # observation the policy was trained on: paper (eq. 13) | standard | body
   evader: voronoi        # scripted evader driving a `scripted` evader robot (voronoi, area_gradient, flee, static)
   max_steps: 2500        # episode limit in simulator steps (real limit = max_steps x control period)
 

@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from pursuit_evasion.observations import OBSERVATION_KINDS
+
 EXIT_OK, EXIT_SAFETY, EXIT_USAGE, EXIT_INTERRUPTED, EXIT_TERMINATED = 0, 1, 2, 130, 143
 
 #: ``deploy --help``'s last words: how to stop, and what the robots do afterwards.
@@ -57,9 +59,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> argparse.ArgumentParser
     parser.add_argument("--episodes", type=int, default=1, help="number of episodes (default 1)")
     parser.add_argument("--log", help="episode log: a .npz file (one episode) or a directory")
     parser.add_argument("--seed", type=int, help="seed of the simulated fleet and starts (default: YAML)")
-    parser.add_argument(
-        "--observation", choices=("encircle", "standard"), help="the model's observation (default: inferred)"
-    )
+    parser.add_argument("--observation", choices=OBSERVATION_KINDS, help="the model's observation (default: inferred)")
     parser.add_argument("--max-steps", type=int, help="tick limit per episode (default: the scenario's)")
     parser.add_argument("--realtime", action="store_true", help="--simulated at wall-clock speed")
     parser.add_argument("--yes", action="store_true", help="do not wait for Enter before each episode on the robots")

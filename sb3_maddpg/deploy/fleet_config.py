@@ -15,7 +15,8 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
-from pursuit_evasion import CONDITIONS, REWARD_KINDS, ArenaConfig
+from pursuit_evasion import CONDITIONS, ArenaConfig
+from pursuit_evasion.observations import OBSERVATION_KINDS
 from sb3_maddpg.deploy.clock import Clock
 from sb3_maddpg.deploy.drive import DriveLimits
 from sb3_maddpg.deploy.scaling import ScaleMap
@@ -214,7 +215,7 @@ class FleetConfig:
     :param arena_radius: radius of the physical arena, metres.
     :param arena_centre: arena centre in the tracking frame, metres.
     :param condition: Table 3 condition of the scenario (1, 2, 3): sets the evader's speed ratio.
-    :param observation: observation the policy reads, ``"encircle"`` or ``"standard"``.
+    :param observation: observation the policy reads, ``"paper"`` (eq. 13), ``"standard"`` or ``"body"``.
     :param evader_policy: scripted evader name (``pursuit_evasion.evaders``) for a scripted evader.
     :param max_steps: episode limit in simulator steps (real limit = max_steps x control period).
     :param camera: the overhead camera.
@@ -238,7 +239,7 @@ class FleetConfig:
     arena_radius: float = 2.0
     arena_centre: tuple[float, float] = (0.0, 0.0)
     condition: int = 1
-    observation: str = "encircle"
+    observation: str = "paper"
     evader_policy: str = "voronoi"
     max_steps: int = 2500
     camera: CameraSpec = field(default_factory=CameraSpec)
@@ -310,8 +311,10 @@ class FleetConfig:
             raise _fail(f"{where}: robots", f"needs exactly one robot with role 'evader', got {n_evaders}")
         if self.condition not in CONDITIONS:
             raise _fail(f"{where}: scenario.condition", f"{self.condition!r} is not one of {sorted(CONDITIONS)}")
-        if self.observation not in REWARD_KINDS:
-            raise _fail(f"{where}: scenario.observation", f"{self.observation!r} is not one of {list(REWARD_KINDS)}")
+        if self.observation not in OBSERVATION_KINDS:
+            raise _fail(
+                f"{where}: scenario.observation", f"{self.observation!r} is not one of {list(OBSERVATION_KINDS)}"
+            )
         if self.safety.geofence_margin >= self.arena_radius:
             raise _fail(
                 f"{where}: safety.geofence_margin",
@@ -400,7 +403,7 @@ def fleet_config_from_dict(data: Any, source: str | None = None, base_dir: Path 
         f"{where}: scenario",
         {
             "condition": lambda v, w: _choice(v, w, tuple(sorted(CONDITIONS))),
-            "observation": lambda v, w: _choice(v, w, REWARD_KINDS),
+            "observation": lambda v, w: _choice(v, w, OBSERVATION_KINDS),
             "evader": _text,
             "max_steps": lambda v, w: _integer(v, w, 1),
         },
@@ -615,7 +618,7 @@ def build_backend(config: FleetConfig) -> Any:
 def default_fleet_config(
     n_pursuers: int = 3,
     condition: int = 1,
-    observation: str = "encircle",
+    observation: str = "paper",
     arena_radius: float = 2.0,
     preset: str = "realistic",
     seed: int = 0,

@@ -11,7 +11,8 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from pursuit_evasion import REWARD_KINDS, ArenaConfig
+from pursuit_evasion import ArenaConfig
+from pursuit_evasion.observations import OBSERVATION_KINDS
 
 SCRIPTED_POLICIES: tuple[str, ...] = ("pure_pursuit", "encircle")
 
@@ -20,7 +21,7 @@ SCRIPTED_POLICIES: tuple[str, ...] = ("pure_pursuit", "encircle")
 class DeployPolicy(Protocol):
     """Turn commands for every pursuer from one tick's observations and poses (simulation units).
 
-    ``observation`` names the observation function the policy reads (``"encircle"`` | ``"standard"``),
+    ``observation`` names the observation function the policy reads (``"paper"`` | ``"standard"`` | ``"body"``),
     or is ``None`` when the policy does not read observations.
     """
 
@@ -49,12 +50,12 @@ class ModelPolicy:
     """A trained policy: each actor runs alone on its own robot's observation.
 
     :param policy: an object with ``agent_action(agent_index, observation) -> action`` (``MADDPGPolicy``).
-    :param observation: the observation the model was trained on, ``"encircle"`` or ``"standard"``.
+    :param observation: the observation the model was trained on (``"paper"``, ``"standard"`` or ``"body"``).
     """
 
-    def __init__(self, policy: AgentActor, observation: str = "encircle") -> None:
-        if observation not in REWARD_KINDS:
-            raise ValueError(f"unknown observation {observation!r}; expected one of {list(REWARD_KINDS)}")
+    def __init__(self, policy: AgentActor, observation: str = "paper") -> None:
+        if observation not in OBSERVATION_KINDS:
+            raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")
         if not callable(getattr(policy, "agent_action", None)):
             raise TypeError(f"policy {type(policy).__name__} has no agent_action(agent_index, observation) method")
         self.policy = policy
@@ -114,7 +115,7 @@ class ScriptedPolicy:
 
 
 def infer_observation(policy: Any, n_pursuers: int | None = None) -> str:
-    """Which observation (``"encircle"`` | ``"standard"``) matches the policy's observation space."""
+    """Which observation (``"paper"`` | ``"standard"`` | ``"body"``) matches the policy's observation space."""
     from sb3_maddpg.common.policies import infer_observation_kind
 
     space = getattr(policy, "observation_space", None)

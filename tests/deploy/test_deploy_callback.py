@@ -44,7 +44,7 @@ def test_logs_deploy_figures_every_eval_freq(tmp_path):
     assert all(float(r["deploy/safety_stops"]) == 0 for r in deploy_rows)
     # the observation was inferred from the model and the episode runs the model's current actors
     log = callback.run_deploy()[0].log
-    assert str(log["deploy_observation_kind"]) == "encircle"
+    assert str(log["deploy_observation_kind"]) == "paper"
     obs = log["deploy_observations"][0]
     expected = [model.policy.agent_action(i, obs[i])[0] for i in range(3)]
     np.testing.assert_allclose(log["deploy_actions"][0], expected, rtol=1e-6)

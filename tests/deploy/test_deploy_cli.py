@@ -90,7 +90,7 @@ def test_model_zip_json_output_and_single_log_file(model_zip, tmp_path, capsys):
     assert report["exit_status"] == 0 and len(report["episodes"]) == 1
     assert report["episodes"][0]["status"] == "timeout" and report["episodes"][0]["steps"] == 15
     log = load_episode_log(tmp_path / "one.npz")
-    assert str(log["deploy_observation_kind"]) == "encircle"  # inferred from the model
+    assert str(log["deploy_observation_kind"]) == "paper"  # inferred from the model
     assert np.all(np.abs(log["deploy_actions"]) <= 1.0)
 
 

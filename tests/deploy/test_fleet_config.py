@@ -43,7 +43,7 @@ def test_example_file_loads_with_documented_values():
 
 def test_defaults_from_a_minimal_file():
     config = fleet_config_from_dict(minimal())
-    assert config.observation == "encircle" and config.pursuer_speed is None
+    assert config.observation == "paper" and config.pursuer_speed is None
     assert config.simulation == SimulationParams.realistic()
     assert config.safety.geofence_mode == "pivot"
 
@@ -91,7 +91,7 @@ def _with(path: list, value) -> dict:
         (["robots", 3, "evader_mode"], "remote", ["evader_mode", r"\['scripted', 'tracked'\]"]),
         (["robots", 0, "tag_id"], -1, ["tag_id", ">= 0"]),
         (["scenario", "condition"], 4, ["scenario.condition", r"\[1, 2, 3\]"]),
-        (["scenario", "observation"], "full", ["scenario.observation", r"\['encircle', 'standard'\]"]),
+        (["scenario", "observation"], "full", ["scenario.observation", r"\['paper', 'standard', 'body'\]"]),
         (["speeds", "pursuer"], "fast", ["speeds.pursuer", "'auto' or a number"]),
         (["speeds", "margin"], 1.5, ["speeds.margin", r"\(0, 1\]"]),
         (["control", "rate"], -5, ["control.rate", "> 0"]),
