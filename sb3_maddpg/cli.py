@@ -85,6 +85,12 @@ def _add_model_arguments(parser: argparse.ArgumentParser, many: bool) -> None:
         help="a scripted pursuer policy (repeatable)" if many else "a scripted pursuer policy instead of MODEL",
     )
     parser.add_argument("--device", default="cpu", help="torch device for the model (default cpu)")
+    parser.add_argument(
+        "--trust-model",
+        action="store_true",
+        help="read the model by full unpickling, which runs any code the file carries (only for files you trust; "
+        "by default models are read without unpickling, see docs/security.md)",
+    )
 
 
 def _add_scenario_arguments(parser: argparse.ArgumentParser, default_conditions: list[int], default_episodes: int):
@@ -197,7 +203,7 @@ def _policies(args: argparse.Namespace, config: Any = None) -> list[Any]:
     specs = [spec for spec in specs if spec is not None]
     if not specs:
         raise ValueError("give a MODEL (zip, run directory or scripted name) or --policy {encircle,pure_pursuit}")
-    policies = [load_pursuer_policy(spec, config, device=args.device) for spec in specs]
+    policies = [load_pursuer_policy(spec, config, args.device, args.trust_model) for spec in specs]
     if any(policy.observation is not None for policy in policies):  # a learned policy: torch is loaded
         import torch
 

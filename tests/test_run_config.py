@@ -109,7 +109,7 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
         ("PursuitEvasion-v0", {"normalize": True}, r"normalize: 'true' normalises the reward too"),
         ("PursuitEvasion-v0", {"policy": "CnnPolicy"}, r"policy must be one of \['MlpPolicy'\]"),
         ("PursuitEvasion-v0", {"policy_kwargs": "dict(net_arc=[64])"}, r"unknown policy_kwargs key\(s\) \['net_arc'\]"),
-        ("PursuitEvasion-v0", {"policy_kwargs": "dict(net_arch=[64"}, r"policy_kwargs: cannot evaluate"),
+        ("PursuitEvasion-v0", {"policy_kwargs": "dict(net_arch=[64"}, r"policy_kwargs: .* is not a Python expression"),
         ("PursuitEvasion-v0", {"env_kwargs": {"condition": 4}}, r"env_kwargs.condition must be one of \[1, 2, 3\]"),
         ("PursuitEvasion-v0", {"env_kwargs": {"reward": "dense"}}, r"reward must be one of \['encircle', 'standard'\]"),
         ("PursuitEvasion-v0", {"env_kwargs": {"evader": "fast"}}, r"evader must be one of \['area_gradient', 'flee'"),

@@ -148,11 +148,21 @@ class ObservationNormalizer:
         return np.clip(normed, -self.clip_obs, self.clip_obs).astype(np.float32)
 
     @classmethod
-    def load(cls, path: str | Path) -> ObservationNormalizer | None:
+    def load(cls, path: str | Path, trust_model: bool = False) -> ObservationNormalizer | None:
         """From a ``vecnormalize.pkl`` written by ``VecNormalize.save``; ``None`` if it does not normalise
-        observations."""
-        with open(path, "rb") as file:
-            vec_normalize = pickle.load(file)  # noqa: S301  (SB3's own format: a pickled VecNormalize)
+        observations.
+
+        :param path: the pickle.
+        :param trust_model: unpickle it fully (runs any code it carries); by default an unpickler restricted to
+            ``VecNormalize``'s own classes reads it (:mod:`sb3_maddpg.common.safe_loading`).
+        """
+        from sb3_maddpg.common.safe_loading import load_vecnormalize_without_unpickling
+
+        if trust_model:
+            with open(path, "rb") as file:
+                vec_normalize = pickle.load(file)  # noqa: S301  (asked for: the caller trusts the file)
+        else:
+            vec_normalize = load_vecnormalize_without_unpickling(path)
         if not getattr(vec_normalize, "norm_obs", False):
             return None
         rms = vec_normalize.obs_rms
@@ -179,15 +189,26 @@ class ModelPursuerPolicy:
         self.observation: str | None = infer_observation_kind(int(shape[1]), self.n_pursuers)
 
     @classmethod
-    def load(cls, path: str | Path, device: str = "cpu", name: str | None = None) -> ModelPursuerPolicy:
+    def load(
+        cls, path: str | Path, device: str = "cpu", name: str | None = None, trust_model: bool = False
+    ) -> ModelPursuerPolicy:
         """Load only the policy of a MADDPG zip (no replay buffer), with ``vecnormalize.pkl`` statistics when
-        they lie next to it."""
+        they lie next to it.
+
+        :param path: the model zip.
+        :param device: torch device of the networks.
+        :param name: label in result tables (default: from the path).
+        :param trust_model: read the files by full unpickling (runs any code they carry); by default they are read
+            without unpickling (:mod:`sb3_maddpg.common.safe_loading`), and a file that needs it is refused with
+            :class:`~sb3_maddpg.common.safe_loading.UntrustedModelError`.
+        """
+        from sb3_maddpg.common.safe_loading import load_policy_without_unpickling
         from sb3_maddpg.maddpg import load_policy
 
         path = Path(path)
-        policy = load_policy(path, device=device)
+        policy = load_policy(path, device=device) if trust_model else load_policy_without_unpickling(path, device)
         stats = _find_vecnormalize(path)
-        normalizer = ObservationNormalizer.load(stats) if stats is not None else None
+        normalizer = ObservationNormalizer.load(stats, trust_model) if stats is not None else None
         return cls(policy, name=name or _model_label(path), normalizer=normalizer)
 
     def act(
@@ -248,8 +269,17 @@ def resolve_model_path(model: str | Path) -> Path:
     )
 
 
-def load_pursuer_policy(model: str | Path, config: ArenaConfig | None = None, device: str = "cpu") -> PursuerPolicy:
-    """A policy from a scripted name (``"pure_pursuit"``, ``"encircle"``), a MADDPG zip or a run directory."""
+def load_pursuer_policy(
+    model: str | Path, config: ArenaConfig | None = None, device: str = "cpu", trust_model: bool = False
+) -> PursuerPolicy:
+    """A policy from a scripted name (``"pure_pursuit"``, ``"encircle"``), a MADDPG zip or a run directory.
+
+    :param model: the scripted name, the zip or the run directory (its ``best_model.zip``, else
+        ``final_model.zip``).
+    :param config: the scenario a scripted policy's ``predict`` steers in.
+    :param device: torch device of a model's networks.
+    :param trust_model: read a model by full unpickling (see :meth:`ModelPursuerPolicy.load`); default: without.
+    """
     if isinstance(model, str) and model in SCRIPTED_POLICIES:
         return ScriptedPursuerPolicy(model, config)
-    return ModelPursuerPolicy.load(resolve_model_path(model), device=device)
+    return ModelPursuerPolicy.load(resolve_model_path(model), device=device, trust_model=trust_model)

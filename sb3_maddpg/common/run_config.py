@@ -1,10 +1,10 @@
 """rl-baselines3-zoo hyper-parameter YAML: loading, validation and conversion to MADDPG keyword arguments.
 
 The format is the zoo's (``zoo_configs/maddpg.yml``): the top-level key is an env id (or ``default``); each entry
-holds ``n_timesteps``, ``policy``, ``policy_kwargs`` (a Python expression string, ``eval``-ed), ``n_envs``,
-``env_kwargs``, ``normalize``, ``noise_type`` / ``noise_std``, ``callback`` and any keyword argument of the
-algorithm's constructor. ``sb3-maddpg train`` reads it without rl_zoo3 and builds exactly what the zoo builds
-(schedules from ``lin_<x>`` strings, the zoo's noise objects, ``VecNormalize`` kwargs).
+holds ``n_timesteps``, ``policy``, ``policy_kwargs`` (a mapping or an expression string, parsed without
+``eval``), ``n_envs``, ``env_kwargs``, ``normalize``, ``noise_type`` / ``noise_std``, ``callback`` and any keyword
+argument of the algorithm's constructor. ``sb3-maddpg train`` reads it without rl_zoo3 and builds exactly what
+the zoo builds (schedules from ``lin_<x>`` strings, the zoo's noise objects, ``VecNormalize`` kwargs).
 
 Validation runs before anything is built: an unknown key, a value of the wrong type or out of range, an
 unknown condition, reward or evader, or a negative size raises :class:`ConfigError` naming the entry, the key
@@ -188,16 +188,15 @@ def accepted_keys(for_zoo: bool = False) -> list[str]:
 
 
 def eval_expression(text: str, where: str) -> Any:
-    """``eval`` a zoo expression string (``policy_kwargs`` etc.) with ``nn``, ``th`` and ``np`` in scope, as the zoo
-    does; a failure is a :class:`ConfigError` naming ``where``."""
-    import numpy as np
-    import torch as th
-    from torch import nn
+    """The value of a zoo expression string (``policy_kwargs`` etc.), parsed without ``eval`` (the grammar of
+    :mod:`sb3_maddpg.common.safe_expressions`: literals, ``dict(...)``, ``nn.ReLU``-style names); a refusal is a
+    :class:`ConfigError` naming ``where``."""
+    from sb3_maddpg.common.safe_expressions import ExpressionError, parse_expression
 
     try:
-        return eval(text, {"nn": nn, "th": th, "np": np, "dict": dict})  # noqa: S307  (the zoo's format)
-    except Exception as exc:
-        raise ConfigError(f"{where}: cannot evaluate {text!r}: {type(exc).__name__}: {exc}") from exc
+        return parse_expression(text)
+    except ExpressionError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
 
 
 def load_yaml(path: str | Path) -> dict[str, dict[str, Any]]:
