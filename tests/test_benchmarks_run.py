@@ -27,3 +27,8 @@ def test_bench_env_quick():
 def test_bench_eval_quick():
     out = _run("bench_eval.py", "--quick")
     assert "| pure_pursuit | 1 | 4 |" in out and "| encircle | all | 4 |" in out
+
+
+def test_bench_voronoi_ab_quick():
+    out = _run("bench_voronoi_ab.py", "--quick", "--against", "HEAD")
+    assert "| 8 |" in out
