@@ -1,9 +1,11 @@
 # Fleet configuration for `sb3-maddpg deploy MODEL --fleet deploy/fleet.example.yaml [--simulated]`.
 # Every key is optional except `robots`; the values below are the defaults unless marked "example".
+# This lab (example): a 1 m-radius arena under a 1080p camera (70 deg horizontal field of view) mounted
+# 2.9 m above the floor, 50 mm tags: 24 px at the arena's edge (the loader refuses < camera.min_tag_pixels).
 # Reference: docs/hardware.md ("Fleet YAML reference"). Units: metres, seconds, mm/s for treads.
 
 arena:
-  radius: 2.0            # physical arena radius, m (the 70 m simulated arena is scaled to it)
+  radius: 1.0            # example (default 2.0): physical arena radius, m (the 70 m simulated arena is scaled to it)
   centre: [0.0, 0.0]     # arena centre in the tracking frame of the floor calibration, m
 
 scenario:
@@ -23,9 +25,17 @@ robots:                  # example: 3 pursuers (agent i = i-th pursuer) and one 
 camera:
   source: 0              # OpenCV VideoCapture index, or a URL / device path (example: rtsp://cam.local/stream)
   calibration: calibration.json  # example: floor calibration (python -m sb3_maddpg.deploy.calibration), relative to this YAML
-  tag_size: 0.04         # edge of the robots' tags' black square, m
+  tag_size: 0.05         # example (default 0.04): edge of the robots' tags' black square, m
   tag_height: 0.07       # height of the tag plane above the floor, m (top of a Vector)
-  fps: 30                # camera frame rate, Hz (the unit of safety.stale_frames)
+  fps: 30                # frame rate requested from the camera, Hz (the unit of safety.stale_frames)
+  decimate: 1.5          # detector quad decimation: 1.5 finds 22 px tags, 2.0 is faster but needs ~30 px
+  exposure: null         # null = auto exposure; a number = manual, in the driver's units (V4L2: 100 us steps)
+  focus: null            # null = autofocus; a number = focus locked there (driver's units)
+  min_tag_pixels: 22     # refuse to load when a tag at the arena's edge is smaller, px
+  model:                 # example: the camera before calibration, for the tag-size check (null = none)
+    resolution: [1920, 1080]  # px, the resolution it will stream
+    horizontal_fov: 70        # degrees, from the data sheet
+    height: 2.9               # m, lens above the floor, looking straight down at the arena centre
 
 drive:
   track_width: 46.0      # mm (Vector)

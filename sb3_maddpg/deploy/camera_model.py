@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pursuit_evasion.geometry import wrap_angle
 from sb3_maddpg.deploy._camera_deps import import_cv2
 
 _VALID_DIST_LENGTHS = (0, 4, 5, 8, 12, 14)
@@ -45,12 +46,6 @@ def tag_id_value(value: object, what: str) -> int:
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
         raise ValueError(f"{what} must be an integer >= 0, got {value!r}")
     return int(value)
-
-
-def wrap_angle(angle: float | np.ndarray) -> float | np.ndarray:
-    """Wrap an angle (radians), or an array of them, to ``[-pi, pi)``."""
-    wrapped = (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
-    return wrapped if isinstance(angle, np.ndarray) else float(wrapped)
 
 
 def rotation_2d(angle: float) -> np.ndarray:

@@ -64,6 +64,13 @@ def configure_parser(parser: argparse.ArgumentParser) -> argparse.ArgumentParser
     parser.add_argument("--realtime", action="store_true", help="--simulated at wall-clock speed")
     parser.add_argument("--yes", action="store_true", help="do not wait for Enter before each episode on the robots")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
+    parser.add_argument(
+        "--track-only",
+        action="store_true",
+        help="tracking check: connect the robots without driving them, print every tag's position and size, "
+        "the detection time and the frame rate, and say whether the arena can be tracked (no MODEL needed)",
+    )
+    parser.add_argument("--duration", type=float, default=10.0, help="seconds of --track-only (default 10)")
     parser.set_defaults(func=run_deploy)
     return parser
 
@@ -120,6 +127,39 @@ def _report_stop(runner: Any, err: Any) -> None:
         print(f"deploy: {message}", file=err)
 
 
+def _run_track_only(args: argparse.Namespace) -> int:
+    """``--track-only``: 0 when the arena can be tracked, 1 when it cannot, 2 on a configuration error."""
+    from sb3_maddpg.deploy.clock import MonotonicClock, VirtualClock
+    from sb3_maddpg.deploy.fleet_config import (
+        FleetConfigError,
+        build_backend,
+        build_pose_source,
+        build_simulated_fleet,
+        load_fleet_config,
+    )
+    from sb3_maddpg.deploy.runner import random_placement
+    from sb3_maddpg.deploy.track_check import run_track_check
+
+    if not (args.duration > 0):
+        print(f"deploy: --duration must be > 0 seconds, got {args.duration}", file=sys.stderr)
+        return EXIT_USAGE
+    try:
+        config = load_fleet_config(args.fleet)
+        if args.simulated:
+            clock = MonotonicClock() if args.realtime else VirtualClock()
+            fleet = build_simulated_fleet(config, clock=clock)
+            fleet.reset(random_placement(config, np.random.default_rng(config.seed)))
+            source, backend = fleet, fleet
+        else:
+            clock = MonotonicClock()
+            source, backend = build_pose_source(config), build_backend(config)
+    except (FleetConfigError, RuntimeError) as exc:
+        print(f"deploy: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    report = run_track_check(config, source, backend, args.duration, clock)
+    return EXIT_OK if report.trackable else EXIT_SAFETY
+
+
 def run_deploy(args: argparse.Namespace) -> int:
     """Run the deploy command; returns the exit status (see the module docstring)."""
     from sb3_maddpg.deploy.clock import MonotonicClock, VirtualClock
@@ -135,6 +175,8 @@ def run_deploy(args: argparse.Namespace) -> int:
     from sb3_maddpg.deploy.stop_keys import STOP_HELP, StopKeys
 
     err = sys.stderr
+    if args.track_only:
+        return _run_track_only(args)
     if (args.model is None) == (args.policy is None):
         print("deploy: give exactly one of MODEL or --policy {pure_pursuit,encircle}", file=err)
         return EXIT_USAGE

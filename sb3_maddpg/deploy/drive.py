@@ -34,7 +34,6 @@ __all__ = [
     "integrate_treads",
     "treads_to_unicycle",
     "unicycle_to_treads",
-    "wrap_angle",
 ]
 
 #: Vector's track width, mm (robot firmware source; see docs/hardware.md).

@@ -20,6 +20,14 @@ from sb3_maddpg.deploy.clock import Clock
 from sb3_maddpg.deploy.drive import DriveLimits
 from sb3_maddpg.deploy.scaling import ScaleMap
 from sb3_maddpg.deploy.simulated import SimRobot, SimulatedFleet, SimulationParams
+from sb3_maddpg.deploy.tag_budget import (
+    MIN_TAG_PIXELS,
+    NominalCamera,
+    TagBudget,
+    calibrated_tag_pixels,
+    nominal_tag_pixels,
+)
+from sb3_maddpg.deploy.vector import VectorRobotConfig
 
 ROLES: tuple[str, ...] = ("pursuer", "evader")
 EVADER_MODES: tuple[str, ...] = ("scripted", "tracked")
@@ -104,14 +112,10 @@ class RobotSpec:
     :param name: unique name (the key of tread commands).
     :param tag_id: id of the tag36h11 marker on it (unique).
     :param role: ``"pursuer"`` or ``"evader"``.
-    :param serial: Vector serial (the section of ``~/.anki_vector/sdk_config.ini``); needed for driven
-        robots on hardware.
-    :param ip: Vector IP address or host name; ``None``: the SDK config's.
-    :param port: gRPC port; ``None``: the SDK config's (443).
-    :param vector_name: the Vector's own name (``Vector-A1B2``) its certificate is issued for; ``None``:
-        the SDK config's.
-    :param cert: the robot's certificate file; ``None``: the SDK config's.
-    :param guid: the SDK token wire-pod issued; ``None``: the SDK config's.
+    :param vector: how to reach the robot, when it is a Vector (the YAML's ``serial``, ``ip``, ``port``,
+        ``vector_name``, ``cert`` and ``guid`` keys, validated by
+        :class:`~sb3_maddpg.deploy.vector.VectorRobotConfig`); ``None`` without a ``serial``. Needed for
+        driven robots on hardware.
     :param evader_mode: for the evader: ``"scripted"`` (a Vector driven by the scripted evader) or
         ``"tracked"`` (only tracked: a robot or object moved by something else).
     :param tag_offset: tag centre in the robot frame (x forward, y left), metres; mount it on the drive
@@ -122,12 +126,7 @@ class RobotSpec:
     name: str
     tag_id: int
     role: str
-    serial: str | None = None
-    ip: str | None = None
-    port: int | None = None
-    vector_name: str | None = None
-    cert: str | None = None
-    guid: str | None = None
+    vector: VectorRobotConfig | None = None
     evader_mode: str = "scripted"
     tag_offset: tuple[float, float] = (0.0, 0.0)
     tag_yaw_offset: float = 0.0
@@ -146,7 +145,16 @@ class CameraSpec:
     :param calibration: camera calibration file (intrinsics + camera-to-floor), relative to the YAML.
     :param tag_size: edge of the tags' black square, metres.
     :param tag_height: height of the robots' tag plane above the floor, metres.
-    :param fps: camera frame rate, Hz (also the unit of ``safety.stale_frames``).
+    :param fps: camera frame rate requested from the camera, Hz (also the unit of ``safety.stale_frames``).
+    :param decimate: the detector's quad decimation (``AprilTagDetector(decimate=...)``): 1.5 finds 22 px
+        tags; 2.0 is faster and needs about 30 px.
+    :param exposure: ``None`` leaves auto exposure on; a number turns it off and sets
+        ``cv2.CAP_PROP_EXPOSURE`` to it (units are the driver's: on Linux/V4L2, 100 us steps).
+    :param focus: ``None`` leaves autofocus on; a number turns it off and sets ``cv2.CAP_PROP_FOCUS``.
+    :param min_tag_pixels: loading refuses a configuration whose tags are smaller than this at the arena's
+        edge (computed from the calibration, or from ``model`` before there is one).
+    :param model: the nominal camera (resolution, field of view, mounting height) for the tag-size check
+        before the camera is calibrated; ``None``: checked only once a calibration exists.
     """
 
     source: int | str = 0
@@ -154,6 +162,24 @@ class CameraSpec:
     tag_size: float = 0.04
     tag_height: float = 0.07
     fps: float = 30.0
+    decimate: float = 1.5
+    exposure: float | None = None
+    focus: float | None = None
+    min_tag_pixels: float = MIN_TAG_PIXELS
+    model: NominalCamera | None = None
+
+    def capture_settings(self) -> dict[str, float]:
+        """The ``cv2.CAP_PROP_*`` settings (name without the prefix -> value) for the camera.
+
+        ``AUTO_EXPOSURE = 1`` is manual exposure on Linux/V4L2 (3 is automatic); other backends may use
+        another value: check what ``--track-only`` reports as refused.
+        """
+        settings: dict[str, float] = {"FPS": self.fps}
+        if self.exposure is not None:
+            settings |= {"AUTO_EXPOSURE": 1.0, "EXPOSURE": self.exposure}
+        if self.focus is not None:
+            settings |= {"AUTOFOCUS": 0.0, "FOCUS": self.focus}
+        return settings
 
 
 @dataclass(frozen=True)
@@ -319,7 +345,9 @@ class FleetConfig:
             )
 
 
-_ROBOT_KEYS = dict.fromkeys(f.name for f in fields(RobotSpec))
+#: The keys of a robot in the YAML that say how to reach a Vector (``VectorRobotConfig``'s fields).
+_VECTOR_KEYS = ("serial", "ip", "port", "vector_name", "cert", "guid")
+_ROBOT_KEYS = dict.fromkeys([*(f.name for f in fields(RobotSpec) if f.name != "vector"), *_VECTOR_KEYS])
 _SECTIONS = dict.fromkeys(
     ("arena", "scenario", "robots", "camera", "drive", "speeds", "control", "safety", "vector", "simulation")
 )
@@ -327,19 +355,6 @@ _SECTIONS = dict.fromkeys(
 
 def _optional(parser: Callable[[Any, str], Any]) -> Callable[[Any, str], Any]:
     return lambda v, w: None if v is None else parser(v, w)
-
-
-def _serial(value: Any, where: str) -> str:
-    if not isinstance(value, str):
-        raise _fail(where, f"expected a string, got {value!r} (quote it in YAML: 00301234 would lose its zeros)")
-    return _text(value, where)
-
-
-def _port(value: Any, where: str) -> int:
-    port = _integer(value, where, 1)
-    if port > 65535:
-        raise _fail(where, f"expected a port in 1..65535, got {value!r}")
-    return port
 
 
 def _robot(value: Any, where: str) -> RobotSpec:
@@ -350,6 +365,17 @@ def _robot(value: Any, where: str) -> RobotSpec:
     role = _choice(data["role"], f"{where}.role", ROLES)
     if "evader_mode" in data and role != "evader":
         raise _fail(f"{where}.evader_mode", "only valid for role 'evader'")
+    connection = {key: data.pop(key) for key in _VECTOR_KEYS if key in data and data[key] is not None}
+    vector = None
+    if connection:
+        if "serial" not in connection:
+            raise _fail(where, f"{sorted(connection)} given without a 'serial' (the robot's sdk_config.ini section)")
+        try:
+            vector = VectorRobotConfig.from_mapping({"name": data.get("name"), **connection})
+        except ValueError as exc:
+            raise _fail(where, str(exc)) from exc
+    for key in _VECTOR_KEYS:
+        data.pop(key, None)
     values = _parse(
         data,
         where,
@@ -357,19 +383,13 @@ def _robot(value: Any, where: str) -> RobotSpec:
             "name": _text,
             "tag_id": lambda v, w: _integer(v, w, 0),
             "role": lambda v, w: v,
-            "serial": _optional(_serial),
-            "ip": _optional(_text),
-            "port": _optional(_port),
-            "vector_name": _optional(_text),
-            "cert": _optional(_text),
-            "guid": _optional(_text),
             "evader_mode": lambda v, w: _choice(v, w, EVADER_MODES),
             "tag_offset": _pair,
             "tag_yaw_offset": _number,
         },
     )
     values["role"] = role
-    return RobotSpec(**values)
+    return RobotSpec(**values, vector=vector)
 
 
 def fleet_config_from_dict(data: Any, source: str | None = None, base_dir: Path | None = None) -> FleetConfig:
@@ -419,6 +439,11 @@ def fleet_config_from_dict(data: Any, source: str | None = None, base_dir: Path 
             "tag_size": _positive,
             "tag_height": lambda v, w: _number(v, w, 0.0),
             "fps": _positive,
+            "decimate": lambda v, w: _number(v, w, 1.0),
+            "exposure": _optional(_number),
+            "focus": _optional(_number),
+            "min_tag_pixels": _positive,
+            "model": _optional(_camera_model),
         },
     )
     kwargs["camera"] = CameraSpec(**camera)
@@ -507,7 +532,53 @@ def fleet_config_from_dict(data: Any, source: str | None = None, base_dir: Path 
         kwargs["simulation"] = SimulationParams(**({f.name: getattr(base, f.name) for f in fields(base)} | sim_values))
     except ValueError as exc:
         raise _fail(f"{where}: simulation", str(exc)) from exc
-    return FleetConfig(**kwargs)
+    config = FleetConfig(**kwargs)
+    check_tag_budget(config)
+    return config
+
+
+def _camera_model(value: Any, where: str) -> NominalCamera:
+    data = _mapping(value, where, {f.name: 0 for f in fields(NominalCamera)})
+    missing = [f.name for f in fields(NominalCamera) if f.name not in data]
+    if missing:
+        raise _fail(where, f"missing required key {missing[0]!r} (required: resolution, horizontal_fov, height)")
+    width, height = _pair(data["resolution"], f"{where}.resolution")
+    if width != int(width) or height != int(height) or width < 1 or height < 1:
+        got = data["resolution"]
+        raise _fail(f"{where}.resolution", f"expected two positive integers [width, height], got {got!r}")
+    fov = _positive(data["horizontal_fov"], f"{where}.horizontal_fov")
+    if fov >= 180:
+        raise _fail(f"{where}.horizontal_fov", f"must be < 180 degrees, got {fov!r}")
+    return NominalCamera((int(width), int(height)), fov, _positive(data["height"], f"{where}.height"))
+
+
+def tag_budget(config: FleetConfig) -> TagBudget | None:
+    """The tags' smallest size at the arena's edge: from the calibration file when it exists and OpenCV is
+    installed, else from ``camera.model``; ``None`` when neither is available."""
+    cam = config.camera
+    if cam.calibration is not None and Path(cam.calibration).is_file():
+        from sb3_maddpg.deploy.calibration import FloorCalibration
+
+        try:
+            calibration = FloorCalibration.load(cam.calibration)
+            return calibrated_tag_pixels(
+                calibration, config.arena_centre, config.arena_radius, cam.tag_size, cam.tag_height
+            )
+        except ImportError:  # no OpenCV on this machine: fall back to the nominal camera
+            pass
+    if cam.model is not None:
+        return nominal_tag_pixels(cam.model, config.arena_radius, cam.tag_size, cam.tag_height)
+    return None
+
+
+def check_tag_budget(config: FleetConfig) -> TagBudget | None:
+    """Raise :class:`FleetConfigError` when the configured arena cannot be tracked (see :func:`tag_budget`)."""
+    budget = tag_budget(config)
+    if budget is not None:
+        problems = budget.problems(config.camera.tag_size, config.camera.min_tag_pixels)
+        if problems:
+            raise _fail(f"{config.source or 'fleet config'}: camera", "; ".join(problems))
+    return budget
 
 
 def _camera_source(value: Any, where: str) -> int | str:
@@ -580,24 +651,23 @@ def build_pose_source(config: FleetConfig) -> Any:
     tags = [
         RobotTag(r.tag_id, cam.tag_size, cam.tag_height, r.name, r.tag_offset, r.tag_yaw_offset) for r in config.robots
     ]
+    from sb3_maddpg.deploy.detector import AprilTagDetector
+
     source = int(cam.source) if isinstance(cam.source, str) and cam.source.strip().isdigit() else cam.source
-    return CameraPoseSource(source, cam.calibration, tags)
+    detector = AprilTagDetector(decimate=cam.decimate)
+    return CameraPoseSource(source, cam.calibration, tags, detector, capture_settings=cam.capture_settings())
 
 
 def build_backend(config: FleetConfig) -> Any:
     """The Vector fleet (``sb3_maddpg.deploy.vector.VectorFleet``; extra ``[vector]``) of driven robots."""
     try:
-        from sb3_maddpg.deploy.vector import VectorFleet, VectorRobotConfig
+        from sb3_maddpg.deploy.vector import VectorFleet
     except ImportError as exc:
         raise RuntimeError(f"the Vector backend is not available ({exc}); pip install 'sb3-maddpg[vector]'") from exc
-    missing = [r.name for r in config.driven_robots if r.serial is None]
+    missing = [r.name for r in config.driven_robots if r.vector is None]
     if missing:
         raise FleetConfigError(f"{config.source or 'fleet config'}: robots {missing} are driven and need a 'serial'")
-    robots = [
-        VectorRobotConfig(r.name, r.serial, r.ip, r.port, r.vector_name, r.cert, r.guid)
-        for r in config.driven_robots
-        if r.serial is not None
-    ]
+    robots = [r.vector for r in config.driven_robots if r.vector is not None]
     v = config.vector
     return VectorFleet(
         robots,

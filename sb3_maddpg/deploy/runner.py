@@ -202,13 +202,16 @@ class DeployRunner:
         self.arena = config.arena_config()
         self.period = config.control_period
         self.observation_kind = policy.observation or config.observation
-        self._evader_fn = evader_mod.make_evader(config.evader_policy) if config.evader.driven else None
-        self._evader_ctx = evader_mod.evader_context(self.arena)
-        self._robots = config.robots
-        self._pursuer_idx = np.array([i for i, r in enumerate(self._robots) if r.role == "pursuer"])
-        self._evader_idx = next(i for i, r in enumerate(self._robots) if r.role == "evader")
-        self._driven_idx = np.array([i for i, r in enumerate(self._robots) if r.driven])
-        self._tag_index = {r.tag_id: i for i, r in enumerate(self._robots)}
+        # what an episode reads of the fleet: robots in file order and the index of each role
+        #: the scripted evader's turn function when the evader robot is driven, else ``None``
+        self.evader_policy = evader_mod.make_evader(config.evader_policy) if config.evader.driven else None
+        self.evader_context = evader_mod.evader_context(self.arena)
+        self.robots = config.robots
+        self.pursuer_index = np.array([i for i, r in enumerate(self.robots) if r.role == "pursuer"])
+        self.evader_index = next(i for i, r in enumerate(self.robots) if r.role == "evader")
+        self.driven_index = np.array([i for i, r in enumerate(self.robots) if r.driven])
+        #: tag id -> row of the robot in :attr:`robots`
+        self.tag_index = {r.tag_id: i for i, r in enumerate(self.robots)}
         self._entered = False
         self._saved_handlers: dict[int, Any] = {}
         self.last_result: EpisodeResult | None = None
@@ -311,11 +314,14 @@ def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
 
 
 class _Episode:
-    """State and per-tick logic of one episode (private to :class:`DeployRunner`)."""
+    """State and per-tick logic of one episode of a :class:`DeployRunner` (its public attributes only).
+
+    :param runner: the runner whose fleet, policy, clock and configuration the episode uses.
+    """
 
     def __init__(self, runner: DeployRunner) -> None:
         self.r = runner
-        n_robots = len(runner._robots)
+        n_robots = len(runner.robots)
         self.tracks = _Tracks(
             poses=np.full((n_robots, 3), np.nan),
             seen_at=np.full(n_robots, -math.inf),
@@ -359,7 +365,7 @@ class _Episode:
         tracks.frames += 1
         seen = np.zeros(len(tracks.missed), bool)
         for tag, pose in frame.poses.items():
-            i = self.r._tag_index.get(int(tag))
+            i = self.r.tag_index.get(int(tag))
             if i is None:
                 continue
             p = np.asarray(pose, dtype=np.float64)
@@ -393,7 +399,7 @@ class _Episode:
         s = self.r.config.safety
         now = self.r.clock.now()
         out = []
-        for i, robot in enumerate(self.r._robots):
+        for i, robot in enumerate(self.r.robots):
             age = now - self.tracks.seen_at[i]
             if self.tracks.missed[i] >= s.stale_frames:
                 out.append((robot.name, f"tag {robot.tag_id} missing from {self.tracks.missed[i]} frames"))
@@ -430,11 +436,11 @@ class _Episode:
             frame = r.pose_source.read(timeout=remaining)
             if frame is not None:
                 self.ingest(frame)
-        unseen = [rb.name for i, rb in enumerate(r._robots) if np.isnan(self.tracks.poses[i, 0])]
+        unseen = [rb.name for i, rb in enumerate(r.robots) if np.isnan(self.tracks.poses[i, 0])]
         if unseen:
             raise _Abort("not_visible", unseen[0], f"robots {unseen} not seen within {r.config.first_pose_timeout} s")
         radius = r.scale.radius_from_centre(self.tracks.poses)
-        outside = [rb.name for i, rb in enumerate(r._robots) if radius[i] > r.scale.arena_radius]
+        outside = [rb.name for i, rb in enumerate(r.robots) if radius[i] > r.scale.arena_radius]
         if outside:
             raise _Abort("out_of_arena", outside[0], f"robots {outside} start outside the arena")
 
@@ -486,8 +492,8 @@ class _Episode:
         # edge); a tracked robot can be a little outside: project as the simulator would.
         inside = sim.copy()
         inside[:, :2] = project_into_arena(sim[:, :2], r.arena.arena_radius)
-        pursuers, evader = inside[r._pursuer_idx], inside[r._evader_idx]
-        gaps = np.hypot(*(tracks.poses[r._pursuer_idx, :2] - tracks.poses[r._evader_idx, :2]).T)
+        pursuers, evader = inside[r.pursuer_index], inside[r.evader_index]
+        gaps = np.hypot(*(tracks.poses[r.pursuer_index, :2] - tracks.poses[r.evader_index, :2]).T)
         row.update(sim=sim, real=tracks.poses.copy())
         if np.any(gaps <= r.scale.capture_distance):
             r.backend.stop_all()
@@ -503,26 +509,26 @@ class _Episode:
         try:
             self.check_actions(actions)
         except _Abort:
-            if actions.shape == (len(r._pursuer_idx),):
+            if actions.shape == (len(r.pursuer_index),):
                 row["actions"] = actions  # keep the offending values in the log
             self.log(row, hold=True)
             raise
         row["actions"] = actions
-        turns = np.zeros(len(r._robots))
-        turns[r._pursuer_idx] = actions
-        speeds = np.zeros(len(r._robots))
-        speeds[r._pursuer_idx] = r.scale.pursuer_speed * 1000.0
+        turns = np.zeros(len(r.robots))
+        turns[r.pursuer_index] = actions
+        speeds = np.zeros(len(r.robots))
+        speeds[r.pursuer_index] = r.scale.pursuer_speed * 1000.0
         rates = turns * r.scale.pursuer_turn_rate
-        if r._evader_fn is not None:
-            e_turn = float(np.clip(r._evader_fn(evader[None], pursuers[None], r._evader_ctx)[0], -1.0, 1.0))
+        if r.evader_policy is not None:
+            e_turn = float(np.clip(r.evader_policy(evader[None], pursuers[None], r.evader_context)[0], -1.0, 1.0))
             row["evader_turn"] = e_turn
-            speeds[r._evader_idx] = r.scale.evader_speed * 1000.0
-            rates[r._evader_idx] = e_turn * r.scale.evader_turn_rate
-        d = r._driven_idx
+            speeds[r.evader_index] = r.scale.evader_speed * 1000.0
+            rates[r.evader_index] = e_turn * r.scale.evader_turn_rate
+        d = r.driven_index
         cmd = unicycle_to_treads(speeds[d], rates[d], cfg.drive)
         self.saturation += cmd.n_saturated
         treads = self.geofence(cmd.treads, speeds[d], cmd.turn_rate, row["pose_age"][d])
-        names = [r._robots[i].name for i in d]
+        names = [r.robots[i].name for i in d]
         t_send = r.clock.now()
         # a reply may take the rest of the period (capped by control.command_timeout): a robot that does
         # not answer is then stopped within the period of the command it missed
@@ -547,11 +553,11 @@ class _Episode:
 
     def check_actions(self, actions: np.ndarray) -> None:
         r = self.r
-        n = len(r._pursuer_idx)
+        n = len(r.pursuer_index)
         if actions.shape != (n,):
             raise _Abort("bad_action", None, f"policy returned shape {actions.shape}, expected ({n},)")
         for i, a in enumerate(actions):
-            name = r._robots[r._pursuer_idx[i]].name
+            name = r.robots[r.pursuer_index[i]].name
             if not math.isfinite(a):
                 raise _Abort("bad_action", name, f"action {a!r} is not finite")
             if abs(a) > 1.0 + ACTION_TOLERANCE:
@@ -560,7 +566,7 @@ class _Episode:
     def geofence(self, treads: np.ndarray, speeds: np.ndarray, rates: np.ndarray, ages: np.ndarray) -> np.ndarray:
         """Stop (or pivot) driven robots predicted to cross ``radius - margin`` within the horizon."""
         r, s = self.r, self.r.config.safety
-        d = r._driven_idx
+        d = r.driven_index
         poses = self.tracks.poses[d]
         # the robot has moved for the pose's age already and this command holds for one period
         horizon = r.period + np.maximum(ages, 0.0)
@@ -572,7 +578,7 @@ class _Episode:
         half = r.config.drive.half_track
         w_max = r.config.drive.tread_limit / half
         for j, i in enumerate(d):
-            name = r._robots[i].name
+            name = r.robots[i].name
             if r_pred[j] > fence and r_pred[j] > r_now[j]:
                 if s.geofence_mode == "pivot":
                     w = float(np.clip(rates[j], -w_max, w_max))
@@ -611,7 +617,7 @@ class _Episode:
     def build_log(self) -> dict[str, np.ndarray]:
         r = self.r
         rows = self.rows
-        n_r, n_p, n_d = len(r._robots), len(r._pursuer_idx), len(r._driven_idx)
+        n_r, n_p, n_d = len(r.robots), len(r.pursuer_index), len(r.driven_index)
         obs_dim = next((row["obs"].shape[-1] for row in rows if "obs" in row), 0)
 
         def col(key: str, shape: tuple[int, ...], dtype: Any = np.float64, fill: Any = np.nan) -> np.ndarray:
@@ -626,7 +632,7 @@ class _Episode:
         if not rows:  # aborted before the first tick: one frame of whatever was tracked (NaN if unseen)
             real = self.tracks.poses[None].copy()
             sim = r.scale.pose_to_sim(real)
-        names = np.array([rb.name for rb in r._robots])
+        names = np.array([rb.name for rb in r.robots])
         ev = self.events
         # one log frame per control tick: in simulated time, a tick lasts the control period / time scale
         frame_config = r.arena.replace(dt=float(r.scale.time_to_sim(r.period)))
@@ -634,8 +640,8 @@ class _Episode:
             "deploy_time": col("time", ()),
             "deploy_clock_start": np.array(self.t0),
             "deploy_tick_late": col("late", ()),
-            "deploy_pursuer_poses_real": real[:, r._pursuer_idx],
-            "deploy_evader_pose_real": real[:, r._evader_idx],
+            "deploy_pursuer_poses_real": real[:, r.pursuer_index],
+            "deploy_evader_pose_real": real[:, r.evader_index],
             "deploy_pose_age": col("pose_age", (n_r,)),
             "deploy_observations": col("obs", (n_p, obs_dim)),
             "deploy_actions": col("actions", (n_p,)),
@@ -647,8 +653,8 @@ class _Episode:
             "deploy_send_latency": col("send_latency", ()),
             "deploy_hold": col("hold", (), bool, False),
             "deploy_robot_names": names,
-            "deploy_pursuer_names": names[r._pursuer_idx],
-            "deploy_driven_names": names[r._driven_idx],
+            "deploy_pursuer_names": names[r.pursuer_index],
+            "deploy_driven_names": names[r.driven_index],
             "deploy_status": np.array(self.status),
             "deploy_observation_kind": np.array(r.observation_kind),
             "deploy_control_period": np.array(r.period),
@@ -666,7 +672,7 @@ class _Episode:
             "deploy_event_message": np.array([e.message for e in ev], dtype=str),
             "deploy_unreached_robots": np.array(sorted(self.unreached), dtype=str),
         }
-        pursuers, evader = sim[:, r._pursuer_idx], sim[:, r._evader_idx]
+        pursuers, evader = sim[:, r.pursuer_index], sim[:, r.evader_index]
         return make_episode_log(pursuers, evader, frame_config, self.status == "captured", **deploy)
 
 

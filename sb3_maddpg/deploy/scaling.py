@@ -20,7 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from pursuit_evasion import ArenaConfig
-from sb3_maddpg.deploy.drive import DriveLimits, wrap_angle
+from pursuit_evasion.geometry import wrap_angle
+from sb3_maddpg.deploy.drive import DriveLimits
 
 
 @dataclass(frozen=True)

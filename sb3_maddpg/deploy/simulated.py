@@ -18,8 +18,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pursuit_evasion.geometry import wrap_angle
 from sb3_maddpg.deploy.clock import Clock, VirtualClock
-from sb3_maddpg.deploy.drive import DriveLimits, integrate_treads, validate_treads, wrap_angle
+from sb3_maddpg.deploy.drive import DriveLimits, integrate_treads, validate_treads
 from sb3_maddpg.deploy.interfaces import FleetError, PoseFrame, RobotHealth
 
 FAULT_KINDS: tuple[str, ...] = (

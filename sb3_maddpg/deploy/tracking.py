@@ -198,6 +198,8 @@ class TagTracker:
         self.max_residual = float(max_residual)
         self.detector = AprilTagDetector() if detector is None else detector
         self.rejected = 0
+        #: tag id -> mean edge of its black square in the latest frame that showed it, pixels
+        self.tag_pixels: dict[int, float] = {}
 
     @property
     def names(self) -> dict[int, str | None]:
@@ -216,6 +218,8 @@ class TagTracker:
             if len(found) != 1:
                 self.rejected += len(found)
                 continue
+            corners = np.asarray(found[0].corners, dtype=float)
+            self.tag_pixels[tag_id] = float(np.linalg.norm(np.roll(corners, -1, axis=0) - corners, axis=1).mean())
             pose, residual = estimate_tag_pose(found[0].corners, self.calibration, robot)
             if not (np.all(np.isfinite(pose)) and residual <= self.max_residual * robot.tag_size):
                 self.rejected += 1

@@ -56,7 +56,7 @@ def test_scripted_policy_on_the_simulated_fleet(tmp_path, capsys):
     out = capsys.readouterr()
     assert rc == 0, out.err
     assert "| episode | status |" in out.out and "capture rate:" in out.out
-    assert "control period 0.181 s" in out.err
+    assert "control period 0.109 s" in out.err
     logs = sorted((tmp_path / "logs").iterdir())
     assert [p.name for p in logs] == ["episode_000.npz", "episode_001.npz"]
     log = load_episode_log(logs[0])
@@ -173,4 +173,4 @@ def test_python_dash_m_and_sigterm_stops_the_robots(tmp_path):
     assert "terminated; stop sent to every robot" in err and "every robot confirmed its stop" in err
     log = load_episode_log(tmp_path / "ep.npz")
     assert list(log["deploy_event_kind"])[-1] == "sigterm"
-    assert len(log["deploy_time"]) >= 3  # it really ran at ~5.5 Hz for about a second
+    assert len(log["deploy_time"]) >= 3  # it really ran at ~9 Hz for about a second

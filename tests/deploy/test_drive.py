@@ -7,13 +7,13 @@ import math
 import numpy as np
 import pytest
 
+from pursuit_evasion.geometry import wrap_angle
 from sb3_maddpg.deploy.drive import (
     VECTOR_MAX_TURN_RATE,
     DriveLimits,
     integrate_treads,
     treads_to_unicycle,
     unicycle_to_treads,
-    wrap_angle,
 )
 
 LIMITS = DriveLimits()

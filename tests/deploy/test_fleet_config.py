@@ -32,12 +32,14 @@ def test_example_file_loads_with_documented_values():
     config = load_fleet_config(EXAMPLE)
     assert [r.name for r in config.pursuers] == ["pursuer0", "pursuer1", "pursuer2"]
     assert config.evader.name == "evader" and config.evader.driven
-    assert config.pursuers[0].serial == "00a10001" and config.pursuers[0].ip == "192.168.1.41"
-    assert config.arena_radius == 2.0 and config.condition == 1
+    assert config.pursuers[0].vector.serial == "00a10001" and config.pursuers[0].vector.ip == "192.168.1.41"
+    assert config.pursuers[0].vector.name == "pursuer0"
+    assert config.arena_radius == 1.0 and config.condition == 1
     assert config.camera.calibration == EXAMPLE.parent / "calibration.json"  # relative to the YAML
     assert config.safety.stale_frames == 3
     assert config.simulation == SimulationParams.realistic(yaw_noise=0.01745)
-    assert config.control_period == pytest.approx(0.1808, abs=5e-4)
+    assert config.control_period == pytest.approx(0.1086, abs=5e-4)
+    assert config.camera.decimate == 1.5 and config.camera.model.resolution == (1920, 1080)
     assert config.arena_config().n_pursuers == 3
 
 
@@ -86,7 +88,9 @@ def _with(path: list, value) -> dict:
         (["safety", "stale_frame"], 3, ["safety", "unknown key 'stale_frame'", "'stale_frames'"]),
         (["robots", 1, "tagid"], 3, [r"robots\[1\]", "unknown key 'tagid'", "'tag_id'"]),
         (["robots", 0, "role"], "hunter", [r"robots\[0\].role", "'hunter'", r"\['pursuer', 'evader'\]"]),
-        (["robots", 0, "serial"], 301234, [r"robots\[0\].serial", "quote it"]),
+        (["robots", 0, "serial"], 301234, [r"robots\[0\]: serial 301234", "quote it"]),
+        (["robots", 0, "port"], 70000, [r"robots\[0\]", "port", "1..65535"]),
+        (["robots", 0, "ip"], "1.2.3.4:443", [r"robots\[0\]", "without a port"]),
         (["robots", 0, "evader_mode"], "tracked", ["evader_mode", "only valid for role 'evader'"]),
         (["robots", 3, "evader_mode"], "remote", ["evader_mode", r"\['scripted', 'tracked'\]"]),
         (["robots", 0, "tag_id"], -1, ["tag_id", ">= 0"]),
@@ -126,6 +130,7 @@ def test_bad_values_name_the_key_and_the_accepted_values(path, value, patterns):
         (lambda r: [*r, {"name": "x", "tag_id": 1, "role": "pursuer"}], "duplicate tag_id '1'"),
         (lambda r: [*r, {"name": "p0", "tag_id": 9, "role": "pursuer"}], "duplicate name 'p0'"),
         (lambda r: [{"name": "p9", "role": "pursuer"}, *r], "missing required key 'tag_id'"),
+        (lambda r: [{**r[0], "ip": "10.0.0.1"}, *r[1:]], r"\['ip'\] given without a 'serial'"),
         (lambda r: [], "non-empty list"),
     ],
 )
@@ -182,3 +187,80 @@ def test_build_backend_makes_a_vector_fleet_of_the_driven_robots():
     assert [c.serial for c in fleet.configs] == ["00a10000", "00a10001", "00a10002"]
     assert fleet.configs[1].ip == "10.0.0.2" and fleet.stop_timeout == 0.2
     assert fleet.max_tread_speed == 220.0
+
+
+# --- the tag-size budget at load time ---------------------------------------------------------------
+NOMINAL_1080P = {"resolution": [1920, 1080], "horizontal_fov": 70, "height": 5.5}
+
+
+def test_tags_too_small_at_the_arena_edge_are_refused():
+    data = minimal() | {"arena": {"radius": 2.0}, "camera": {"tag_size": 0.04, "model": NOMINAL_1080P}}
+    with pytest.raises(FleetConfigError) as info:
+        fleet_config_from_dict(data, source="fleet.yaml")
+    message = str(info.value)
+    assert message.startswith("fleet.yaml: camera: tags of 40 mm are 10.1 px at the arena's edge (from camera.model)")
+    assert "needs >= 22 px" in message
+    data["camera"]["tag_size"] = 0.09  # the same lab with 9 cm tags passes
+    assert fleet_config_from_dict(data).camera.tag_size == 0.09
+    data["camera"]["min_tag_pixels"] = 30
+    with pytest.raises(FleetConfigError, match="needs >= 30 px"):
+        fleet_config_from_dict(data)
+
+
+def test_an_arena_outside_the_view_is_refused():
+    low = NOMINAL_1080P | {"height": 2.0}
+    data = minimal() | {"arena": {"radius": 1.0}, "camera": {"tag_size": 0.05, "model": low}}
+    with pytest.raises(FleetConfigError, match="not entirely in the camera's view"):
+        fleet_config_from_dict(data)
+
+
+@pytest.mark.parametrize(
+    ("model", "pattern"),
+    [
+        ({"resolution": [1920, 1080], "height": 3}, "missing required key 'horizontal_fov'"),
+        (NOMINAL_1080P | {"resolution": [1920.5, 1080]}, "two positive integers"),
+        (NOMINAL_1080P | {"horizontal_fov": 200}, "< 180 degrees"),
+        (NOMINAL_1080P | {"lens": "wide"}, "unknown key 'lens'"),
+    ],
+)
+def test_bad_camera_model(model, pattern):
+    with pytest.raises(FleetConfigError, match=pattern):
+        fleet_config_from_dict(minimal() | {"camera": {"model": model}})
+
+
+def test_the_calibration_gives_the_same_budget_as_the_nominal_camera(tmp_path):
+    pytest.importorskip("cv2")
+    import numpy as np
+
+    from sb3_maddpg.deploy.calibration import FloorCalibration
+    from sb3_maddpg.deploy.camera_model import CameraExtrinsics, CameraIntrinsics
+    from sb3_maddpg.deploy.tag_budget import NominalCamera
+
+    nominal = NominalCamera((1920, 1080), 70.0, 2.9)
+    intrinsics = CameraIntrinsics.pinhole((1920, 1080), nominal.focal_px)
+    extrinsics = CameraExtrinsics.look_at(np.array([0.0, 0.0, 2.9]), np.zeros(3))
+    FloorCalibration(intrinsics, extrinsics).save(tmp_path / "calibration.json")
+    data = minimal() | {"arena": {"radius": 1.0}, "camera": {"tag_size": 0.05, "calibration": "calibration.json"}}
+    fleet = tmp_path / "fleet.yaml"
+    fleet.write_text(yaml.safe_dump(data))
+    from sb3_maddpg.deploy.fleet_config import tag_budget
+
+    budget = tag_budget(load_fleet_config(fleet))
+    assert budget.basis == "calibration" and budget.in_view
+    assert budget.min_pixels == pytest.approx(1371.1 * 0.05 / 2.83, rel=0.02)  # f * size / depth
+    data["camera"]["tag_size"] = 0.04
+    fleet.write_text(yaml.safe_dump(data))
+    with pytest.raises(FleetConfigError, match=r"tags of 40 mm are 19\.\d px .*\(from calibration\)"):
+        load_fleet_config(fleet)
+
+
+def test_camera_settings_for_opencv():
+    config = fleet_config_from_dict(minimal() | {"camera": {"fps": 60, "exposure": 50, "focus": 0}})
+    assert config.camera.capture_settings() == {
+        "FPS": 60.0,
+        "AUTO_EXPOSURE": 1.0,
+        "EXPOSURE": 50.0,
+        "AUTOFOCUS": 0.0,
+        "FOCUS": 0.0,
+    }
+    assert fleet_config_from_dict(minimal()).camera.capture_settings() == {"FPS": 30.0}

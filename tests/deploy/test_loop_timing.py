@@ -13,15 +13,22 @@ or 150 ms a frame; when that budget cannot be met the episode ends with every ro
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
+from fake_camera import (
+    EXTRINSICS,
+    IDLE,
+    INTRINSICS,
+    TAG_HEIGHT,
+    TAG_SIZE,
+    PacedCapture,
+    SleepingDetector,
+    require_a_steady_wall_clock,
+)
 
 from sb3_maddpg.deploy.calibration import FloorCalibration
-from sb3_maddpg.deploy.camera_model import CameraExtrinsics, CameraIntrinsics, project_points, tag_corners_world
 from sb3_maddpg.deploy.clock import MonotonicClock, VirtualClock
-from sb3_maddpg.deploy.detector import TagDetection
 from sb3_maddpg.deploy.fleet_config import FleetConfig, build_simulated_fleet, fleet_config_from_dict
 from sb3_maddpg.deploy.interfaces import PoseFrame
 from sb3_maddpg.deploy.runner import DeployRunner
@@ -29,8 +36,6 @@ from sb3_maddpg.deploy.simulated import SimulatedFleet
 
 EPS = 1e-9
 NAMES = ("p0", "p1", "p2")
-#: far apart and circling in place
-IDLE = {"p0": (0.6, 0.0, 0.0), "p1": (-0.3, 0.5, 0.0), "p2": (-0.3, -0.5, 0.0), "e": (0.0, 0.0, 0.0)}
 PERIOD = 0.1  # control.rate 10 Hz: detection at 150 ms is slower than the period, 10 and 50 ms are not
 DETECTION_TIMES = (0.010, 0.050, 0.150)
 
@@ -141,53 +146,12 @@ def test_a_detector_in_the_loop_thread_never_starves_the_robots(fps, detection_t
 
 
 # --- the wall clock and the real CameraPoseSource -------------------------------------------------------
-INTRINSICS = CameraIntrinsics.pinhole((640, 480), 400.0)
-EXTRINSICS = CameraExtrinsics.look_at([0.0, 0.0, 2.5], [0.0, 0.0, 0.0])
-TAG_SIZE, TAG_HEIGHT = 0.05, 0.07
-
-
-class PacedCapture:
-    """A fake ``cv2.VideoCapture`` delivering a blank frame every ``1 / fps`` s, for ``duration`` s."""
-
-    def __init__(self, fps: float, duration: float = 4.0) -> None:
-        self.period = 1.0 / fps
-        self.start = time.monotonic()
-        self.duration = duration
-        self.next = self.start
-        self.image = np.zeros((480, 640), np.uint8)
-
-    def read(self):
-        now = time.monotonic()
-        if now - self.start > self.duration:
-            time.sleep(0.01)
-            return False, None
-        if self.next > now:
-            time.sleep(self.next - now)
-        self.next = max(self.next + self.period, time.monotonic() - self.period)
-        return True, self.image
-
-
-class SleepingDetector:
-    """A fake detector: ``detection_time`` s of sleep, then every robot's tag where ``IDLE`` puts it."""
-
-    def __init__(self, detection_time: float) -> None:
-        self.detection_time = detection_time
-        self.detections = []
-        for tag_id, name in enumerate(("e", *NAMES)):
-            x, y, yaw = IDLE[name]
-            pixels = project_points(tag_corners_world(x, y, yaw, TAG_SIZE, TAG_HEIGHT), INTRINSICS, EXTRINSICS)
-            self.detections.append(TagDetection(tag_id, pixels))
-
-    def detect(self, image):
-        time.sleep(self.detection_time)
-        return list(self.detections)
-
-
 @pytest.mark.timeout(60)
 @pytest.mark.parametrize("fps", [30.0, 60.0])
 @pytest.mark.parametrize("detection_time", DETECTION_TIMES)
 def test_camera_pose_source_never_starves_the_robots_on_the_wall_clock(fps, detection_time):
     pytest.importorskip("cv2")
+    require_a_steady_wall_clock()
     from sb3_maddpg.deploy.tracking import CameraPoseSource, robot_tags_from_ids
 
     config = make_config(max_tick_overrun=0.5)  # room for a loaded test machine's scheduling
@@ -218,6 +182,7 @@ def test_a_detector_that_becomes_slow_stops_the_fleet_within_the_budget():
     """A detector in the loop's thread could hold the loop for its whole detection; off it, the robots keep
     their period while it is slow, and its first slow frame stops them."""
     pytest.importorskip("cv2")
+    require_a_steady_wall_clock()
     from sb3_maddpg.deploy.tracking import CameraPoseSource, robot_tags_from_ids
 
     config = make_config(max_tick_overrun=0.5)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fake_camera import require_a_steady_wall_clock
 
 from sb3_maddpg.deploy import fleet_config
 from sb3_maddpg.deploy.cli import main
@@ -24,6 +25,7 @@ EXAMPLE = Path(__file__).resolve().parents[2] / "deploy" / "fleet.example.yaml"
 def fake_robots(monkeypatch):
     """The real-robot path of the CLI with the camera and the Vectors replaced by one simulated fleet on the
     wall clock; ``box["fleet"]`` is that fleet, ``box["faults"]`` are injected into it."""
+    require_a_steady_wall_clock()  # the runs below are on the wall clock
     box: dict = {"faults": []}
 
     def build(config):

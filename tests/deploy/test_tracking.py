@@ -16,6 +16,7 @@ import time
 import numpy as np
 import pytest
 
+from pursuit_evasion.geometry import wrap_angle
 from sb3_maddpg.deploy.calibration import (
     CALIBRATION_VERSION,
     CalibrationError,
@@ -29,7 +30,6 @@ from sb3_maddpg.deploy.camera_model import (
     fit_planar_pose,
     tag_corners_world,
     transform_points_2d,
-    wrap_angle,
 )
 from sb3_maddpg.deploy.interfaces import PoseFrame, PoseSource
 from sb3_maddpg.deploy.tracking import RobotTag, robot_tags_from_ids
@@ -100,9 +100,9 @@ def test_tag_corner_convention() -> None:
 def test_import_without_camera_extra() -> None:
     code = (
         "import sys; sys.modules['cv2'] = None; sys.modules['apriltag'] = None\n"
-        "import sb3_maddpg.deploy.tracking as t, sb3_maddpg.deploy.synthetic, sb3_maddpg.deploy.calibration\n"
+        "import sb3_maddpg.deploy.tracking as t, sb3_maddpg.deploy.testing, sb3_maddpg.deploy.calibration\n"
         "t.RobotTag(1, 0.05)\n"
-        "for make in (t.AprilTagDetector, lambda: sb3_maddpg.deploy.synthetic.official_tag36h11_image(0)):\n"
+        "for make in (t.AprilTagDetector, lambda: sb3_maddpg.deploy.testing.official_tag36h11_image(0)):\n"
         "    try:\n"
         "        make()\n"
         "    except ImportError as exc:\n"
@@ -216,7 +216,7 @@ def scene():
     pytest.importorskip("apriltag")
     from sb3_maddpg.deploy.calibration import calibrate_floor
     from sb3_maddpg.deploy.detector import AprilTagDetector
-    from sb3_maddpg.deploy.synthetic import SyntheticTag, render_overhead_frame
+    from sb3_maddpg.deploy.testing import SyntheticTag, render_overhead_frame
 
     intrinsics = CameraIntrinsics.pinhole((1280, 960), 1100.0, np.array([-0.08, 0.02, 0.0, 0.0, 0.0]))
     extrinsics = CameraExtrinsics.look_at([0.15, -1.0, 2.0], [0.0, 0.0, 0.0])  # ~27 degrees off vertical
@@ -238,7 +238,7 @@ def scene():
 
 
 def render_robots(scene, poses, seed, tag_ids=None, **kwargs):
-    from sb3_maddpg.deploy.synthetic import render_overhead_frame, robot_tag
+    from sb3_maddpg.deploy.testing import render_overhead_frame, robot_tag
 
     tags = list(scene["floor"])
     for tag_id, pose in poses.items():
@@ -293,7 +293,7 @@ def test_robot_poses_within_2mm_and_1deg(scene) -> None:
 def test_detector_corners_follow_the_opencv_pixel_convention(scene) -> None:
     # apriltag-python reports corners +0.5 px from OpenCV's convention; the wrapper removes the offset.
     from sb3_maddpg.deploy.camera_model import project_points
-    from sb3_maddpg.deploy.synthetic import robot_tag
+    from sb3_maddpg.deploy.testing import robot_tag
 
     truth = jittered_poses(8)
     errors = []
@@ -310,7 +310,7 @@ def test_detector_corners_follow_the_opencv_pixel_convention(scene) -> None:
 
 def test_tag_mounted_off_centre(scene) -> None:
     # Tag 20 mm behind the robot origin, printed top to the robot's left: the robot's pose comes out.
-    from sb3_maddpg.deploy.synthetic import render_overhead_frame, robot_tag
+    from sb3_maddpg.deploy.testing import render_overhead_frame, robot_tag
     from sb3_maddpg.deploy.tracking import TagTracker
 
     mount = {"offset": (-0.02, 0.0), "yaw_offset": np.pi / 2}
@@ -341,12 +341,12 @@ def test_rotated_marker_trap(scene) -> None:
     import apriltag
     import cv2
 
-    from sb3_maddpg.deploy import synthetic
+    from sb3_maddpg.deploy import testing
 
     # The official detector reads the rendered image upright: left-bottom corner at the bottom left.
     detector = apriltag.apriltag("tag36h11", decimate=1.0)
     canvas = np.full((200, 200), 255, np.uint8)
-    canvas[50:150, 50:150] = synthetic.official_tag36h11_image(7, cell_px=10)
+    canvas[50:150, 50:150] = testing.official_tag36h11_image(7, cell_px=10)
     (detection,) = detector.detect(canvas)
     lb, rb, rt, lt = detection["lb-rb-rt-lt"] - 0.5
     assert detection["id"] == 7 and lb[0] < rb[0] and lb[1] > lt[1] and rt[0] > lt[0]  # x right, y down
@@ -360,12 +360,12 @@ def test_rotated_marker_trap(scene) -> None:
     truth = jittered_poses(3)
     tracker = make_tracker(scene)
     official = tracker.poses(render_robots(scene, truth, seed=3))
-    original = synthetic.official_tag36h11_image
+    original = testing.official_tag36h11_image
     try:
-        synthetic.official_tag36h11_image = lambda *args: np.ascontiguousarray(np.rot90(original(*args), 2))
+        testing.official_tag36h11_image = lambda *args: np.ascontiguousarray(np.rot90(original(*args), 2))
         unrotated = tracker.poses(render_robots(scene, truth, seed=3))
     finally:
-        synthetic.official_tag36h11_image = original
+        testing.official_tag36h11_image = original
     for tag_id in truth:
         assert pose_errors(official[tag_id], truth[tag_id])[1] < YAW_TOL
         assert pose_errors(unrotated[tag_id], truth[tag_id])[1] > np.radians(179)
@@ -401,7 +401,7 @@ def test_tracker_rejects_wrong_frame_size_and_clashing_ids(scene) -> None:
 
 def test_calibration_errors(scene) -> None:
     from sb3_maddpg.deploy.calibration import calibrate_floor
-    from sb3_maddpg.deploy.synthetic import render_overhead_frame
+    from sb3_maddpg.deploy.testing import render_overhead_frame
 
     intrinsics, extrinsics = scene["intrinsics"], scene["extrinsics"]
     one_tag = render_overhead_frame(intrinsics, extrinsics, scene["floor"][:1], noise_std=2.0, rng=0)
@@ -433,7 +433,7 @@ def test_calibration_command_line(scene, tmp_path) -> None:
 
 
 def test_camera_pose_source_unthreaded(scene, tmp_path) -> None:
-    from sb3_maddpg.deploy.synthetic import FrameSequence
+    from sb3_maddpg.deploy.testing import FrameSequence
     from sb3_maddpg.deploy.tracking import CameraPoseSource
 
     truths = [jittered_poses(s) for s in (10, 11)]

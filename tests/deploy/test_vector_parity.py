@@ -17,8 +17,8 @@ pytest.importorskip("anki_vector")
 
 from fake_vector_robot import FakeVector  # noqa: E402 (after the importorskip)
 
+from pursuit_evasion.geometry import wrap_angle  # noqa: E402
 from sb3_maddpg.deploy.clock import VirtualClock  # noqa: E402
-from sb3_maddpg.deploy.drive import wrap_angle  # noqa: E402
 from sb3_maddpg.deploy.interfaces import FleetBackend, FleetError  # noqa: E402
 from sb3_maddpg.deploy.simulated import Fault, SimRobot, SimulatedFleet  # noqa: E402
 from sb3_maddpg.deploy.vector import VectorFleet  # noqa: E402
