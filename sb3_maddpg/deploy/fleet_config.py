@@ -1,21 +1,22 @@
 """The fleet YAML: robots, camera, arena, speeds, control rate, safety thresholds, simulated testbed.
 
-:func:`load_fleet_config` reads and validates a file (every bad key or value is reported with its path
-in the file and the accepted values); the ``build_*`` functions turn a :class:`FleetConfig` into the
-backends. The real ones (camera tracking, Vector SDK) are imported only when built, so the optional
-extras ``[camera]`` and ``[vector]`` are needed only on the lab machine. See
-``deploy/fleet.example.yaml`` and docs/hardware.md for a reference of every key.
+:func:`load_fleet_config` reads a file and validates it with the pydantic models below, one per YAML
+section (every bad key or value is reported with its location in the file, e.g. ``robots[1].serial``, and
+what is accepted); the ``build_*`` functions turn a :class:`FleetConfig` into the backends. The real ones
+(camera tracking, Vector SDK) are imported only when built, so the optional extras ``[camera]`` and
+``[vector]`` are needed only on the lab machine. See ``deploy/fleet.example.yaml`` and docs/hardware.md for
+a reference of every key.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
-from pursuit_evasion import CONDITIONS, REWARD_KINDS, ArenaConfig
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, Strict, ValidationError, model_validator
+
+from pursuit_evasion import ArenaConfig
 from sb3_maddpg.deploy.clock import Clock
 from sb3_maddpg.deploy.drive import DriveLimits
 from sb3_maddpg.deploy.scaling import ScaleMap
@@ -40,81 +41,58 @@ class FleetConfigError(ValueError):
     """A fleet YAML is invalid; the message names the key, the bad value and what is accepted."""
 
 
-# --- small validators (pure; each raises FleetConfigError naming `where`) ---------------------------
 def _fail(where: str, message: str) -> FleetConfigError:
     return FleetConfigError(f"{where}: {message}")
 
 
-def _mapping(value: Any, where: str, accepted: Mapping[str, Any]) -> dict[str, Any]:
-    if value is None:
-        return {}
-    if not isinstance(value, Mapping):
-        raise _fail(where, f"expected a mapping with keys {sorted(accepted)}, got {type(value).__name__} {value!r}")
-    unknown = sorted(str(k) for k in value if k not in accepted)
-    if unknown:
-        raise _fail(where, f"unknown key {unknown[0]!r}; accepted keys: {sorted(accepted)}")
-    return dict(value)
+# --- value types: numbers are never bools or strings, and always finite --------------------------------
+Number = Annotated[float, Strict(), Field(allow_inf_nan=False)]
+Positive = Annotated[float, Strict(), Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Strict(), Field(ge=0, allow_inf_nan=False)]
+Text = Annotated[str, Strict(), Field(min_length=1, pattern=r"\S")]
+Pair = tuple[Number, Number]
 
 
-def _number(value: Any, where: str, minimum: float | None = None, strict: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise _fail(where, f"expected a finite number, got {value!r}")
-    if minimum is not None and (value <= minimum if strict else value < minimum):
-        raise _fail(where, f"must be {'>' if strict else '>='} {minimum}, got {value!r}")
-    return float(value)
-
-
-def _positive(value: Any, where: str) -> float:
-    return _number(value, where, 0.0, strict=True)
-
-
-def _integer(value: Any, where: str, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-        raise _fail(where, f"expected an integer >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def _choice(value: Any, where: str, accepted: tuple[Any, ...]) -> Any:
-    if value not in accepted:
-        raise _fail(where, f"{value!r} is not one of {list(accepted)}")
-    return value
-
-
-def _text(value: Any, where: str) -> str:
-    if not isinstance(value, str) or not value.strip():
-        raise _fail(where, f"expected a non-empty string, got {value!r}")
-    return value
-
-
-def _auto_or_positive(value: Any, where: str) -> float | None:
-    if value == "auto" or value is None:
+def _auto_is_none(value: Any) -> Any:
+    """``"auto"`` means "computed" (``None``); any other string is refused with what is accepted."""
+    if value == "auto":
         return None
     if isinstance(value, str):
-        raise _fail(where, f"expected 'auto' or a number > 0, got {value!r}")
-    return _positive(value, where)
+        raise ValueError(f"expected 'auto' or a number > 0, got {value!r}")
+    return value
 
 
-def _pair(value: Any, where: str) -> tuple[float, float]:
-    if not isinstance(value, list | tuple) or len(value) != 2:
-        raise _fail(where, f"expected a list of two numbers [x, y], got {value!r}")
-    return (_number(value[0], f"{where}[0]"), _number(value[1], f"{where}[1]"))
+AutoOrPositive = Annotated[Positive | None, BeforeValidator(_auto_is_none)]
 
 
-def _parse(section: dict[str, Any], where: str, parsers: Mapping[str, Callable[[Any, str], Any]]) -> dict:
-    return {key: parsers[key](value, f"{where}.{key}") for key, value in section.items()}
+def _camera_source(value: Any) -> Any:
+    if isinstance(value, bool) or not isinstance(value, int | str):
+        raise ValueError(f"expected a camera index (integer) or a URL/path (string), got {value!r}")
+    if isinstance(value, int) and value < 0:
+        raise ValueError(f"a camera index must be >= 0, got {value!r}")
+    return value
 
 
-# --- the configuration ------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class RobotSpec:
-    """One robot of the fleet.
+class _Section(BaseModel):
+    """A section of the YAML: unknown keys are errors, values cannot change after loading."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, arbitrary_types_allowed=True)
+
+
+# --- the sections -----------------------------------------------------------------------------------------
+#: The keys of a robot in the YAML that say how to reach a Vector (``VectorRobotConfig``'s fields).
+VECTOR_KEYS: tuple[str, ...] = ("serial", "ip", "port", "vector_name", "cert", "guid")
+
+
+class RobotSpec(_Section):
+    """One robot of the fleet (a ``robots`` entry).
 
     :param name: unique name (the key of tread commands).
     :param tag_id: id of the tag36h11 marker on it (unique).
     :param role: ``"pursuer"`` or ``"evader"``.
-    :param vector: how to reach the robot, when it is a Vector (the YAML's ``serial``, ``ip``, ``port``,
+    :param vector: how to reach the robot when it is a Vector: the entry's ``serial``, ``ip``, ``port``,
         ``vector_name``, ``cert`` and ``guid`` keys, validated by
-        :class:`~sb3_maddpg.deploy.vector.VectorRobotConfig`); ``None`` without a ``serial``. Needed for
+        :class:`~sb3_maddpg.deploy.vector.VectorRobotConfig`; ``None`` without a ``serial``. Needed for
         driven robots on hardware.
     :param evader_mode: for the evader: ``"scripted"`` (a Vector driven by the scripted evader) or
         ``"tracked"`` (only tracked: a robot or object moved by something else).
@@ -123,13 +101,32 @@ class RobotSpec:
     :param tag_yaw_offset: direction of the tag's printed top edge in the robot frame, radians.
     """
 
-    name: str
-    tag_id: int
-    role: str
+    name: Text
+    tag_id: Annotated[int, Strict(), Field(ge=0)]
+    role: Literal["pursuer", "evader"]
     vector: VectorRobotConfig | None = None
-    evader_mode: str = "scripted"
-    tag_offset: tuple[float, float] = (0.0, 0.0)
-    tag_yaw_offset: float = 0.0
+    evader_mode: Literal["scripted", "tracked"] = "scripted"
+    tag_offset: Pair = (0.0, 0.0)
+    tag_yaw_offset: Number = 0.0
+
+    @model_validator(mode="before")
+    @classmethod
+    def _connection(cls, data: Any) -> Any:
+        """Gather the YAML's connection keys into one ``VectorRobotConfig`` (its own checks apply)."""
+        if not isinstance(data, dict):
+            return data
+        data = dict(data)
+        if "vector" in data:
+            raise ValueError("unknown key 'vector'; give serial, ip, port, vector_name, cert, guid")
+        connection = {key: data.pop(key) for key in VECTOR_KEYS if key in data}
+        connection = {key: value for key, value in connection.items() if value is not None}
+        if "evader_mode" in data and data.get("role") != "evader":
+            raise ValueError("evader_mode is only valid for role 'evader'")
+        if connection:
+            if "serial" not in connection:
+                raise ValueError(f"{sorted(connection)} given without a 'serial' (the robot's sdk_config.ini section)")
+            data["vector"] = VectorRobotConfig.from_mapping({"name": data.get("name"), **connection})
+        return data
 
     @property
     def driven(self) -> bool:
@@ -137,9 +134,25 @@ class RobotSpec:
         return self.role == "pursuer" or self.evader_mode == "scripted"
 
 
-@dataclass(frozen=True)
-class CameraSpec:
-    """The overhead camera.
+class CameraModel(_Section):
+    """``camera.model``: the camera before calibration (see :class:`~.tag_budget.NominalCamera`).
+
+    :param resolution: image width and height, pixels.
+    :param horizontal_fov: horizontal field of view, degrees.
+    :param height: height of the lens above the floor, metres.
+    """
+
+    resolution: tuple[Annotated[int, Strict(), Field(ge=1)], Annotated[int, Strict(), Field(ge=1)]]
+    horizontal_fov: Annotated[float, Strict(), Field(gt=0, lt=180)]
+    height: Positive
+
+    def nominal(self) -> NominalCamera:
+        """The :class:`~.tag_budget.NominalCamera` it describes."""
+        return NominalCamera(self.resolution, self.horizontal_fov, self.height)
+
+
+class CameraSpec(_Section):
+    """The overhead camera (``camera``).
 
     :param source: OpenCV ``VideoCapture`` index or URL / device path.
     :param calibration: camera calibration file (intrinsics + camera-to-floor), relative to the YAML.
@@ -157,16 +170,16 @@ class CameraSpec:
         before the camera is calibrated; ``None``: checked only once a calibration exists.
     """
 
-    source: int | str = 0
+    source: Annotated[int | str, BeforeValidator(_camera_source)] = 0
     calibration: Path | None = None
-    tag_size: float = 0.04
-    tag_height: float = 0.07
-    fps: float = 30.0
-    decimate: float = 1.5
-    exposure: float | None = None
-    focus: float | None = None
-    min_tag_pixels: float = MIN_TAG_PIXELS
-    model: NominalCamera | None = None
+    tag_size: Positive = 0.04
+    tag_height: NonNegative = 0.07
+    fps: Positive = 30.0
+    decimate: Annotated[float, Strict(), Field(ge=1.0, allow_inf_nan=False)] = 1.5
+    exposure: Number | None = None
+    focus: Number | None = None
+    min_tag_pixels: Positive = MIN_TAG_PIXELS
+    model: CameraModel | None = None
 
     def capture_settings(self) -> dict[str, float]:
         """The ``cv2.CAP_PROP_*`` settings (name without the prefix -> value) for the camera.
@@ -182,9 +195,8 @@ class CameraSpec:
         return settings
 
 
-@dataclass(frozen=True)
-class SafetySpec:
-    """When the runner stops the robots.
+class SafetySpec(_Section):
+    """When the runner stops the robots (``safety``).
 
     :param stale_frames: a robot is stale when its tag was missing from this many consecutive frames.
     :param max_pose_age: a pose older than this (capture to now, seconds) is stale (catches a camera
@@ -201,18 +213,17 @@ class SafetySpec:
         period whatever its value (see ``FleetConfig.command_timeout``).
     """
 
-    stale_frames: int = 3
-    max_pose_age: float = 0.3
-    stale_abort_after: float = 2.0
-    geofence_margin: float = 0.1
-    geofence_mode: str = "pivot"
-    min_battery_volts: float = 3.6
-    max_tick_overrun: float = 0.25
+    stale_frames: Annotated[int, Strict(), Field(ge=1)] = 3
+    max_pose_age: Positive = 0.3
+    stale_abort_after: NonNegative = 2.0
+    geofence_margin: NonNegative = 0.1
+    geofence_mode: Literal["pivot", "stop"] = "pivot"
+    min_battery_volts: NonNegative = 3.6
+    max_tick_overrun: NonNegative = 0.25
 
 
-@dataclass(frozen=True)
-class VectorSpec:
-    """Options of the Vector backend (``sb3_maddpg.deploy.vector.VectorFleet``).
+class VectorSpec(_Section):
+    """Options of the Vector backend (``vector``; ``sb3_maddpg.deploy.vector.VectorFleet``).
 
     :param control_level: ``"default"`` (the robots' own safety reactions still win) or ``"override"``.
     :param stop_timeout: deadline of a stop of all robots, seconds.
@@ -223,13 +234,175 @@ class VectorSpec:
     :param wheel_accel: tread acceleration sent with every command, mm/s^2 (0: the firmware's).
     """
 
-    control_level: str = "default"
-    stop_timeout: float = 0.5
-    close_timeout: float = 3.0
-    battery_period: float | None = 30.0
-    battery_timeout: float = 2.0
-    state_timeout: float | None = 2.0
-    wheel_accel: float = 0.0
+    control_level: Literal["default", "override"] = "default"
+    stop_timeout: Positive = 0.5
+    close_timeout: Positive = 3.0
+    battery_period: Positive | None = 30.0
+    battery_timeout: Positive = 2.0
+    state_timeout: Positive | None = 2.0
+    wheel_accel: NonNegative = 0.0
+
+
+class _Arena(_Section):
+    radius: Positive = 2.0
+    centre: Pair = (0.0, 0.0)
+
+
+class _Scenario(_Section):
+    condition: Literal[1, 2, 3] = 1
+    observation: Literal["encircle", "standard"] = "encircle"
+    evader: Text = "voronoi"
+    max_steps: Annotated[int, Strict(), Field(ge=1)] = 2500
+
+
+class _Drive(_Section):
+    track_width: Positive = DriveLimits().track_width
+    tread_limit: Positive = DriveLimits().tread_limit
+    max_turn_rate: Positive = DriveLimits().max_turn_rate
+
+
+class _Speeds(_Section):
+    pursuer: AutoOrPositive = None
+    margin: Annotated[float, Strict(), Field(gt=0, le=1)] = 0.9
+
+
+class _Control(_Section):
+    rate: AutoOrPositive = None
+    command_timeout: AutoOrPositive = None
+    connect_timeout: Positive = 15.0
+    first_pose_timeout: Positive = 5.0
+
+
+class _Simulation(_Section):
+    """``simulation``: a preset, then overrides of :class:`~.simulated.SimulationParams` (its own checks)."""
+
+    preset: Literal["realistic", "ideal"] = "realistic"
+    seed: Annotated[int, Strict(), Field(ge=0)] = 0
+    camera_fps: Number | None = None
+    position_noise: Number | None = None
+    yaw_noise: Number | None = None
+    tracking_latency: Number | None = None
+    latency_jitter: Number | None = None
+    drop_rate: Number | None = None
+    miss_rate: Number | None = None
+    command_latency: Number | None = None
+    wheel_slip: Number | None = None
+    speed_error: Number | None = None
+    battery_volts: Number | None = None
+    battery_drain: Number | None = None
+    battery_low_volts: Number | None = None
+    wall_radius: Positive | None = None
+    wall_centre: Pair | None = None
+
+    def params(self) -> SimulationParams:
+        base = SimulationParams.realistic() if self.preset == "realistic" else SimulationParams()
+        overrides = self.model_dump(exclude={"preset", "seed"}, exclude_unset=True)
+        return SimulationParams(**({f.name: getattr(base, f.name) for f in fields(base)} | overrides))
+
+
+class _FleetFile(_Section):
+    """The whole YAML file."""
+
+    robots: Annotated[list[RobotSpec], Field(min_length=1)]
+    arena: _Arena = _Arena()
+    scenario: _Scenario = _Scenario()
+    camera: CameraSpec = CameraSpec()
+    drive: _Drive = _Drive()
+    speeds: _Speeds = _Speeds()
+    control: _Control = _Control()
+    safety: SafetySpec = SafetySpec()
+    vector: VectorSpec = VectorSpec()
+    simulation: _Simulation = _Simulation()
+
+
+def _location(loc: tuple[int | str, ...]) -> str:
+    """``("robots", 1, "serial")`` -> ``"robots[1].serial"``."""
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+def _accepted_keys(loc: tuple[int | str, ...]) -> list[str]:
+    """The keys accepted where ``loc`` points (the fields of the section holding the unknown key)."""
+    model: Any = _FleetFile
+    for part in loc[:-1]:
+        if isinstance(part, int):
+            continue
+        annotation = model.model_fields[part].annotation
+        args = getattr(annotation, "__args__", ())
+        candidates = [annotation, *args, *(getattr(a, "__args__", ()) for a in args)]
+        flat = [c for c in candidates if isinstance(c, type)]
+        model = next((c for c in flat if issubclass(c, BaseModel)), None)
+        if model is None:
+            return []
+    keys = list(model.model_fields)
+    return sorted([*(k for k in keys if k != "vector"), *VECTOR_KEYS] if model is RobotSpec else keys)
+
+
+def _describe(error: Any) -> str:
+    """One validation error as ``location: what is wrong (got value)``."""
+    loc = _location(error["loc"])
+    kind = error["type"]
+    if kind == "missing":
+        return f"{loc}: field required"
+    if kind == "extra_forbidden":
+        key = error["loc"][-1]
+        return f"{loc}: unknown key {key!r}; accepted keys: {_accepted_keys(error['loc'])}"
+    message = error["msg"].removeprefix("Value error, ")
+    if kind in ("value_error", "assertion_error"):
+        return f"{loc}: {message}" if loc else message
+    return f"{loc}: {message}, got {error['input']!r}"
+
+
+def fleet_config_from_dict(data: Any, source: str | None = None, base_dir: Path | None = None) -> FleetConfig:
+    """Validate a parsed fleet YAML; relative file paths are resolved against ``base_dir``.
+
+    :param data: the parsed YAML (a mapping).
+    :param source: the file it came from, for messages.
+    :param base_dir: the directory relative paths (``camera.calibration``) are relative to.
+    :raises FleetConfigError: one line per invalid value, each naming its location in the file.
+    """
+    where = source or "fleet config"
+    if not isinstance(data, dict):
+        raise _fail(where, f"expected a mapping of sections, got {type(data).__name__} {data!r}")
+    try:
+        file = _FleetFile.model_validate(data)
+        simulation = file.simulation.params()
+    except ValidationError as exc:
+        raise FleetConfigError("\n".join(f"{where}: {_describe(e)}" for e in exc.errors())) from None
+    except ValueError as exc:  # SimulationParams' own range checks
+        raise _fail(f"{where}: simulation", str(exc)) from None
+    camera = file.camera
+    if camera.calibration is not None:
+        path = camera.calibration.expanduser()
+        if not path.is_absolute() and base_dir is not None:
+            path = base_dir / path
+        camera = camera.model_copy(update={"calibration": path})
+    config = FleetConfig(
+        robots=tuple(file.robots),
+        arena_radius=file.arena.radius,
+        arena_centre=file.arena.centre,
+        condition=file.scenario.condition,
+        observation=file.scenario.observation,
+        evader_policy=file.scenario.evader,
+        max_steps=file.scenario.max_steps,
+        camera=camera,
+        drive=DriveLimits(**file.drive.model_dump()),
+        pursuer_speed=file.speeds.pursuer,
+        speed_margin=file.speeds.margin,
+        control_rate=file.control.rate,
+        command_timeout=file.control.command_timeout,
+        connect_timeout=file.control.connect_timeout,
+        first_pose_timeout=file.control.first_pose_timeout,
+        safety=file.safety,
+        vector=file.vector,
+        simulation=simulation,
+        seed=file.simulation.seed,
+        source=source,
+    )
+    check_tag_budget(config)
+    return config
 
 
 @dataclass(frozen=True)
@@ -334,222 +507,11 @@ class FleetConfig:
             raise _fail(f"{where}: robots", f"needs at least 3 robots with role 'pursuer', got {n_pursuers}")
         if n_evaders != 1:
             raise _fail(f"{where}: robots", f"needs exactly one robot with role 'evader', got {n_evaders}")
-        if self.condition not in CONDITIONS:
-            raise _fail(f"{where}: scenario.condition", f"{self.condition!r} is not one of {sorted(CONDITIONS)}")
-        if self.observation not in REWARD_KINDS:
-            raise _fail(f"{where}: scenario.observation", f"{self.observation!r} is not one of {list(REWARD_KINDS)}")
         if self.safety.geofence_margin >= self.arena_radius:
             raise _fail(
                 f"{where}: safety.geofence_margin",
                 f"{self.safety.geofence_margin} must be < arena.radius {self.arena_radius}",
             )
-
-
-#: The keys of a robot in the YAML that say how to reach a Vector (``VectorRobotConfig``'s fields).
-_VECTOR_KEYS = ("serial", "ip", "port", "vector_name", "cert", "guid")
-_ROBOT_KEYS = dict.fromkeys([*(f.name for f in fields(RobotSpec) if f.name != "vector"), *_VECTOR_KEYS])
-_SECTIONS = dict.fromkeys(
-    ("arena", "scenario", "robots", "camera", "drive", "speeds", "control", "safety", "vector", "simulation")
-)
-
-
-def _optional(parser: Callable[[Any, str], Any]) -> Callable[[Any, str], Any]:
-    return lambda v, w: None if v is None else parser(v, w)
-
-
-def _robot(value: Any, where: str) -> RobotSpec:
-    data = _mapping(value, where, _ROBOT_KEYS)
-    for key in ("name", "tag_id", "role"):
-        if key not in data:
-            raise _fail(where, f"missing required key {key!r} (required: name, tag_id, role)")
-    role = _choice(data["role"], f"{where}.role", ROLES)
-    if "evader_mode" in data and role != "evader":
-        raise _fail(f"{where}.evader_mode", "only valid for role 'evader'")
-    connection = {key: data.pop(key) for key in _VECTOR_KEYS if key in data and data[key] is not None}
-    vector = None
-    if connection:
-        if "serial" not in connection:
-            raise _fail(where, f"{sorted(connection)} given without a 'serial' (the robot's sdk_config.ini section)")
-        try:
-            vector = VectorRobotConfig.from_mapping({"name": data.get("name"), **connection})
-        except ValueError as exc:
-            raise _fail(where, str(exc)) from exc
-    for key in _VECTOR_KEYS:
-        data.pop(key, None)
-    values = _parse(
-        data,
-        where,
-        {
-            "name": _text,
-            "tag_id": lambda v, w: _integer(v, w, 0),
-            "role": lambda v, w: v,
-            "evader_mode": lambda v, w: _choice(v, w, EVADER_MODES),
-            "tag_offset": _pair,
-            "tag_yaw_offset": _number,
-        },
-    )
-    values["role"] = role
-    return RobotSpec(**values, vector=vector)
-
-
-def fleet_config_from_dict(data: Any, source: str | None = None, base_dir: Path | None = None) -> FleetConfig:
-    """Validate a parsed fleet YAML; relative file paths are resolved against ``base_dir``."""
-    where = source or "fleet config"
-    top = _mapping(data, where, _SECTIONS)
-    if "robots" not in top:
-        raise _fail(where, "missing required key 'robots'")
-    robots_raw = top["robots"]
-    if not isinstance(robots_raw, list) or not robots_raw:
-        raise _fail(f"{where}: robots", f"expected a non-empty list of robots, got {robots_raw!r}")
-    robots = tuple(_robot(r, f"{where}: robots[{i}]") for i, r in enumerate(robots_raw))
-    kwargs: dict[str, Any] = {"robots": robots, "source": source}
-
-    arena = _parse(
-        _mapping(top.get("arena"), f"{where}: arena", {"radius": 0, "centre": 0}),
-        f"{where}: arena",
-        {"radius": _positive, "centre": _pair},
-    )
-    kwargs.update({f"arena_{k}": v for k, v in arena.items()})
-
-    scenario = _parse(
-        _mapping(
-            top.get("scenario"),
-            f"{where}: scenario",
-            dict.fromkeys(("condition", "observation", "evader", "max_steps")),
-        ),
-        f"{where}: scenario",
-        {
-            "condition": lambda v, w: _choice(v, w, tuple(sorted(CONDITIONS))),
-            "observation": lambda v, w: _choice(v, w, REWARD_KINDS),
-            "evader": _text,
-            "max_steps": lambda v, w: _integer(v, w, 1),
-        },
-    )
-    if "evader" in scenario:
-        scenario["evader_policy"] = scenario.pop("evader")
-    kwargs.update(scenario)
-
-    camera_raw = _mapping(top.get("camera"), f"{where}: camera", {f.name: 0 for f in fields(CameraSpec)})
-    camera = _parse(
-        camera_raw,
-        f"{where}: camera",
-        {
-            "source": _camera_source,
-            "calibration": lambda v, w: _path(v, w, base_dir),
-            "tag_size": _positive,
-            "tag_height": lambda v, w: _number(v, w, 0.0),
-            "fps": _positive,
-            "decimate": lambda v, w: _number(v, w, 1.0),
-            "exposure": _optional(_number),
-            "focus": _optional(_number),
-            "min_tag_pixels": _positive,
-            "model": _optional(_camera_model),
-        },
-    )
-    kwargs["camera"] = CameraSpec(**camera)
-
-    drive = _parse(
-        _mapping(top.get("drive"), f"{where}: drive", {f.name: 0 for f in fields(DriveLimits)}),
-        f"{where}: drive",
-        dict.fromkeys(("track_width", "tread_limit", "max_turn_rate"), _positive),
-    )
-    kwargs["drive"] = DriveLimits(**drive)
-
-    speeds = _parse(
-        _mapping(top.get("speeds"), f"{where}: speeds", {"pursuer": 0, "margin": 0}),
-        f"{where}: speeds",
-        {"pursuer": _auto_or_positive, "margin": _margin},
-    )
-    if "pursuer" in speeds:
-        kwargs["pursuer_speed"] = speeds["pursuer"]
-    if "margin" in speeds:
-        kwargs["speed_margin"] = speeds["margin"]
-
-    control = _parse(
-        _mapping(
-            top.get("control"),
-            f"{where}: control",
-            dict.fromkeys(("rate", "command_timeout", "connect_timeout", "first_pose_timeout")),
-        ),
-        f"{where}: control",
-        {
-            "rate": _auto_or_positive,
-            "command_timeout": _auto_or_positive,
-            "connect_timeout": _positive,
-            "first_pose_timeout": _positive,
-        },
-    )
-    if "rate" in control:
-        control["control_rate"] = control.pop("rate")
-    kwargs.update(control)
-
-    safety = _parse(
-        _mapping(top.get("safety"), f"{where}: safety", {f.name: 0 for f in fields(SafetySpec)}),
-        f"{where}: safety",
-        {
-            "stale_frames": lambda v, w: _integer(v, w, 1),
-            "max_pose_age": _positive,
-            "stale_abort_after": lambda v, w: _number(v, w, 0.0),
-            "geofence_margin": lambda v, w: _number(v, w, 0.0),
-            "geofence_mode": lambda v, w: _choice(v, w, GEOFENCE_MODES),
-            "min_battery_volts": lambda v, w: _number(v, w, 0.0),
-            "max_tick_overrun": lambda v, w: _number(v, w, 0.0),
-        },
-    )
-    kwargs["safety"] = SafetySpec(**safety)
-
-    vector = _parse(
-        _mapping(top.get("vector"), f"{where}: vector", {f.name: 0 for f in fields(VectorSpec)}),
-        f"{where}: vector",
-        {
-            "control_level": lambda v, w: _choice(v, w, CONTROL_LEVELS),
-            "stop_timeout": _positive,
-            "close_timeout": _positive,
-            "battery_period": _optional(_positive),
-            "battery_timeout": _positive,
-            "state_timeout": _optional(_positive),
-            "wheel_accel": lambda v, w: _number(v, w, 0.0),
-        },
-    )
-    kwargs["vector"] = VectorSpec(**vector)
-
-    sim_keys = {f.name: 0 for f in fields(SimulationParams)} | {"seed": 0, "preset": 0}
-    sim_raw = _mapping(top.get("simulation"), f"{where}: simulation", sim_keys)
-    if "seed" in sim_raw:
-        kwargs["seed"] = _integer(sim_raw.pop("seed"), f"{where}: simulation.seed", 0)
-    preset = _choice(sim_raw.pop("preset", "realistic"), f"{where}: simulation.preset", ("realistic", "ideal"))
-    sim_values: dict[str, Any] = {}
-    for key, value in sim_raw.items():
-        w = f"{where}: simulation.{key}"
-        if key == "wall_radius":
-            sim_values[key] = None if value is None else _positive(value, w)
-        elif key == "wall_centre":
-            sim_values[key] = _pair(value, w)
-        else:
-            sim_values[key] = _number(value, w)
-    try:
-        base = SimulationParams.realistic() if preset == "realistic" else SimulationParams()
-        kwargs["simulation"] = SimulationParams(**({f.name: getattr(base, f.name) for f in fields(base)} | sim_values))
-    except ValueError as exc:
-        raise _fail(f"{where}: simulation", str(exc)) from exc
-    config = FleetConfig(**kwargs)
-    check_tag_budget(config)
-    return config
-
-
-def _camera_model(value: Any, where: str) -> NominalCamera:
-    data = _mapping(value, where, {f.name: 0 for f in fields(NominalCamera)})
-    missing = [f.name for f in fields(NominalCamera) if f.name not in data]
-    if missing:
-        raise _fail(where, f"missing required key {missing[0]!r} (required: resolution, horizontal_fov, height)")
-    width, height = _pair(data["resolution"], f"{where}.resolution")
-    if width != int(width) or height != int(height) or width < 1 or height < 1:
-        got = data["resolution"]
-        raise _fail(f"{where}.resolution", f"expected two positive integers [width, height], got {got!r}")
-    fov = _positive(data["horizontal_fov"], f"{where}.horizontal_fov")
-    if fov >= 180:
-        raise _fail(f"{where}.horizontal_fov", f"must be < 180 degrees, got {fov!r}")
-    return NominalCamera((int(width), int(height)), fov, _positive(data["height"], f"{where}.height"))
 
 
 def tag_budget(config: FleetConfig) -> TagBudget | None:
@@ -567,7 +529,7 @@ def tag_budget(config: FleetConfig) -> TagBudget | None:
         except ImportError:  # no OpenCV on this machine: fall back to the nominal camera
             pass
     if cam.model is not None:
-        return nominal_tag_pixels(cam.model, config.arena_radius, cam.tag_size, cam.tag_height)
+        return nominal_tag_pixels(cam.model.nominal(), config.arena_radius, cam.tag_size, cam.tag_height)
     return None
 
 
@@ -579,28 +541,6 @@ def check_tag_budget(config: FleetConfig) -> TagBudget | None:
         if problems:
             raise _fail(f"{config.source or 'fleet config'}: camera", "; ".join(problems))
     return budget
-
-
-def _camera_source(value: Any, where: str) -> int | str:
-    if isinstance(value, bool) or not isinstance(value, int | str):
-        raise _fail(where, f"expected a camera index (integer) or a URL/path (string), got {value!r}")
-    if isinstance(value, int) and value < 0:
-        raise _fail(where, f"a camera index must be >= 0, got {value!r}")
-    return value
-
-
-def _path(value: Any, where: str, base_dir: Path | None) -> Path | None:
-    if value is None:
-        return None
-    path = Path(_text(value, where)).expanduser()
-    return path if path.is_absolute() or base_dir is None else base_dir / path
-
-
-def _margin(value: Any, where: str) -> float:
-    x = _positive(value, where)
-    if x > 1.0:
-        raise _fail(where, f"must be in (0, 1], got {value!r}")
-    return x
 
 
 def load_fleet_config(path: str | Path) -> FleetConfig:

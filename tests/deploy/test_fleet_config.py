@@ -40,6 +40,7 @@ def test_example_file_loads_with_documented_values():
     assert config.simulation == SimulationParams.realistic(yaw_noise=0.01745)
     assert config.control_period == pytest.approx(0.1086, abs=5e-4)
     assert config.camera.decimate == 1.5 and config.camera.model.resolution == (1920, 1080)
+    assert config.command_timeout is None and config.safety.max_tick_overrun == 0.25
     assert config.arena_config().n_pursuers == 3
 
 
@@ -87,30 +88,33 @@ def _with(path: list, value) -> dict:
         (["camrea"], {}, ["unknown key 'camrea'", "'camera'"]),
         (["safety", "stale_frame"], 3, ["safety", "unknown key 'stale_frame'", "'stale_frames'"]),
         (["robots", 1, "tagid"], 3, [r"robots\[1\]", "unknown key 'tagid'", "'tag_id'"]),
-        (["robots", 0, "role"], "hunter", [r"robots\[0\].role", "'hunter'", r"\['pursuer', 'evader'\]"]),
+        (["robots", 0, "role"], "hunter", [r"robots\[0\].role", "'hunter'", "'pursuer' or 'evader'"]),
         (["robots", 0, "serial"], 301234, [r"robots\[0\]: serial 301234", "quote it"]),
         (["robots", 0, "port"], 70000, [r"robots\[0\]", "port", "1..65535"]),
         (["robots", 0, "ip"], "1.2.3.4:443", [r"robots\[0\]", "without a port"]),
         (["robots", 0, "evader_mode"], "tracked", ["evader_mode", "only valid for role 'evader'"]),
-        (["robots", 3, "evader_mode"], "remote", ["evader_mode", r"\['scripted', 'tracked'\]"]),
-        (["robots", 0, "tag_id"], -1, ["tag_id", ">= 0"]),
-        (["scenario", "condition"], 4, ["scenario.condition", r"\[1, 2, 3\]"]),
-        (["scenario", "observation"], "full", ["scenario.observation", r"\['encircle', 'standard'\]"]),
+        (["robots", 3, "evader_mode"], "remote", [r"robots\[3\].evader_mode", "'scripted' or 'tracked'", "'remote'"]),
+        (["robots", 0, "tag_id"], -1, [r"robots\[0\].tag_id", "greater than or equal to 0", "got -1"]),
+        (["scenario", "condition"], 4, ["scenario.condition", "1, 2 or 3", "got 4"]),
+        (["scenario", "observation"], "full", ["scenario.observation", "'encircle' or 'standard'"]),
         (["speeds", "pursuer"], "fast", ["speeds.pursuer", "'auto' or a number"]),
-        (["speeds", "margin"], 1.5, ["speeds.margin", r"\(0, 1\]"]),
-        (["control", "rate"], -5, ["control.rate", "> 0"]),
-        (["safety", "geofence_mode"], "bounce", ["geofence_mode", r"\['pivot', 'stop'\]"]),
-        (["safety", "stale_frames"], 0, ["stale_frames", ">= 1"]),
+        (["speeds", "margin"], 1.5, ["speeds.margin", "less than or equal to 1", "got 1.5"]),
+        (["control", "rate"], -5, ["control.rate", "greater than 0", "got -5"]),
+        (["safety", "geofence_mode"], "bounce", ["safety.geofence_mode", "'pivot' or 'stop'"]),
+        (["safety", "stale_frames"], 0, ["safety.stale_frames", "greater than or equal to 1"]),
         (["safety", "geofence_margin"], 5.0, ["geofence_margin", "arena.radius"]),
-        (["arena", "radius"], "big", ["arena.radius", "finite number"]),
-        (["arena", "centre"], [1.0], ["arena.centre", r"\[x, y\]"]),
+        (["arena", "radius"], "big", ["arena.radius", "valid number", "got 'big'"]),
+        (["arena", "centre"], [1.0], [r"arena.centre\[1\]: field required"]),
         (["camera", "source"], 1.5, ["camera.source", "index"]),
-        (["camera", "fps"], 0, ["camera.fps", "> 0"]),
-        (["drive", "track_width"], -46, ["drive.track_width", "> 0"]),
-        (["vector", "control_level"], "max", ["vector.control_level", r"\['default', 'override'\]"]),
+        (["camera", "fps"], 0, ["camera.fps", "greater than 0"]),
+        (["drive", "track_width"], -46, ["drive.track_width", "greater than 0", "got -46"]),
+        (["vector", "control_level"], "max", ["vector.control_level", "'default' or 'override'"]),
         (["simulation", "wheel_slip"], 1.5, ["simulation", "wheel_slip"]),
-        (["simulation", "preset"], "harsh", ["simulation.preset", r"\['realistic', 'ideal'\]"]),
-        (["simulation", "drop_rate"], "x", ["simulation.drop_rate", "finite number"]),
+        (["simulation", "preset"], "harsh", ["simulation.preset", "'realistic' or 'ideal'"]),
+        (["simulation", "drop_rate"], "x", ["simulation.drop_rate", "valid number"]),
+        (["arena", "radius"], True, ["arena.radius", "valid number", "got True"]),
+        (["arena", "radius"], float("inf"), ["arena.radius", "finite number"]),
+        (["robots", 1, "name"], " ", [r"robots\[1\].name", "should match"]),
     ],
 )
 def test_bad_values_name_the_key_and_the_accepted_values(path, value, patterns):
@@ -129,9 +133,9 @@ def test_bad_values_name_the_key_and_the_accepted_values(path, value, patterns):
         (lambda r: r[:3], "exactly one robot with role 'evader'"),
         (lambda r: [*r, {"name": "x", "tag_id": 1, "role": "pursuer"}], "duplicate tag_id '1'"),
         (lambda r: [*r, {"name": "p0", "tag_id": 9, "role": "pursuer"}], "duplicate name 'p0'"),
-        (lambda r: [{"name": "p9", "role": "pursuer"}, *r], "missing required key 'tag_id'"),
+        (lambda r: [{"name": "p9", "role": "pursuer"}, *r], r"robots\[0\].tag_id: field required"),
         (lambda r: [{**r[0], "ip": "10.0.0.1"}, *r[1:]], r"\['ip'\] given without a 'serial'"),
-        (lambda r: [], "non-empty list"),
+        (lambda r: [], "robots: List should have at least 1 item"),
     ],
 )
 def test_robot_list_rules(robots, pattern):
@@ -151,8 +155,10 @@ def test_file_errors(tmp_path):
     good = tmp_path / "fleet.yaml"
     good.write_text(yaml.safe_dump(minimal() | {"camera": {"calibration": "cal/c.json"}}))
     assert load_fleet_config(good).camera.calibration == tmp_path / "cal" / "c.json"
-    with pytest.raises(FleetConfigError, match="missing required key 'robots'"):
+    with pytest.raises(FleetConfigError, match="^fleet config: robots: field required$"):
         fleet_config_from_dict({})
+    with pytest.raises(FleetConfigError, match="expected a mapping of sections"):
+        fleet_config_from_dict([1, 2])
 
 
 def test_build_simulated_fleet():
@@ -217,9 +223,9 @@ def test_an_arena_outside_the_view_is_refused():
 @pytest.mark.parametrize(
     ("model", "pattern"),
     [
-        ({"resolution": [1920, 1080], "height": 3}, "missing required key 'horizontal_fov'"),
-        (NOMINAL_1080P | {"resolution": [1920.5, 1080]}, "two positive integers"),
-        (NOMINAL_1080P | {"horizontal_fov": 200}, "< 180 degrees"),
+        ({"resolution": [1920, 1080], "height": 3}, "camera.model.horizontal_fov: field required"),
+        (NOMINAL_1080P | {"resolution": [1920.5, 1080]}, r"resolution\[0\]: Input should be a valid integer"),
+        (NOMINAL_1080P | {"horizontal_fov": 200}, "camera.model.horizontal_fov: Input should be less than 180"),
         (NOMINAL_1080P | {"lens": "wide"}, "unknown key 'lens'"),
     ],
 )
@@ -264,3 +270,15 @@ def test_camera_settings_for_opencv():
         "FOCUS": 0.0,
     }
     assert fleet_config_from_dict(minimal()).camera.capture_settings() == {"FPS": 30.0}
+
+
+def test_every_error_is_reported_on_its_own_line():
+    data = _with(["safety", "stale_frames"], 0)
+    data["robots"][2]["serial"] = None
+    data["robots"][1].pop("role")
+    with pytest.raises(FleetConfigError) as info:
+        fleet_config_from_dict(data, source="f.yaml")
+    assert str(info.value).splitlines() == [
+        "f.yaml: robots[1].role: field required",
+        "f.yaml: safety.stale_frames: Input should be greater than or equal to 1, got 0",
+    ]
