@@ -94,6 +94,9 @@ def deploy_point(policy: str, latency: float | None, episodes: int, seed: int, c
 
 
 def _replace(obj: object, **changes: float) -> object:
+    """A copy of a fleet-config section (a pydantic model) or a dataclass with some fields changed, validated."""
+    if hasattr(obj, "model_validate"):
+        return type(obj).model_validate({**obj.model_dump(), **changes})
     return dataclasses.replace(obj, **changes)
 
 
