@@ -90,8 +90,6 @@ def _with(path: list, value) -> dict:
         (["robots", 1, "tagid"], 3, [r"robots\[1\]", "unknown key 'tagid'", "'tag_id'"]),
         (["robots", 0, "role"], "hunter", [r"robots\[0\].role", "'hunter'", "'pursuer' or 'evader'"]),
         (["robots", 0, "serial"], 301234, [r"robots\[0\]: serial 301234", "quote it"]),
-        (["robots", 0, "port"], 70000, [r"robots\[0\]", "port", "1..65535"]),
-        (["robots", 0, "ip"], "1.2.3.4:443", [r"robots\[0\]", "without a port"]),
         (["robots", 0, "evader_mode"], "tracked", ["evader_mode", "only valid for role 'evader'"]),
         (["robots", 3, "evader_mode"], "remote", [r"robots\[3\].evader_mode", "'scripted' or 'tracked'", "'remote'"]),
         (["robots", 0, "tag_id"], -1, [r"robots\[0\].tag_id", "greater than or equal to 0", "got -1"]),
@@ -118,8 +116,28 @@ def _with(path: list, value) -> dict:
     ],
 )
 def test_bad_values_name_the_key_and_the_accepted_values(path, value, patterns):
+    _assert_refused(_with(path, value), patterns)
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "patterns"),
+    [
+        ("port", 70000, [r"robots\[0\]", "port", "1..65535"]),
+        ("ip", "1.2.3.4:443", [r"robots\[0\]", "without a port"]),
+        ("port", 443, [r"robots\[0\]", r"\['port'\] given without a 'serial'"]),
+    ],
+)
+def test_bad_connection_values_name_the_robot(key, value, patterns):
+    data = copy.deepcopy(minimal())
+    if key != "port" or value != 443:  # the last case: a connection key without the robot's serial
+        data["robots"][0]["serial"] = "00e20100"
+    data["robots"][0][key] = value
+    _assert_refused(data, patterns)
+
+
+def _assert_refused(data, patterns):
     with pytest.raises(FleetConfigError) as info:
-        fleet_config_from_dict(_with(path, value), source="fleet.yaml")
+        fleet_config_from_dict(data, source="fleet.yaml")
     message = str(info.value)
     assert message.startswith("fleet.yaml")
     for pattern in patterns:
