@@ -131,12 +131,23 @@ def test_missing_agent_rewards_is_named() -> None:
 
 
 class _CountSteps(BaseCallback):
+    """Counts the steps, and each finished episode's outcome and length from the env's dones and infos."""
+
     def __init__(self) -> None:
         super().__init__()
         self.calls = 0
+        self.outcomes: list[bool] = []
+        self.lengths: list[int] = []
+        self._running = 0
 
     def _on_step(self) -> bool:
         self.calls += 1
+        self._running += 1
+        (done,), (info,) = self.locals["dones"], self.locals["infos"]
+        if done:
+            self.outcomes.append(bool(info["is_success"]))
+            self.lengths.append(self._running)
+            self._running = 0
         return True
 
 
@@ -184,12 +195,14 @@ def test_learn_with_callbacks_progress_bar_tensorboard_and_capture_logs(tmp_path
         "train/critic_learning_rate",
     } <= tags
 
-    # capture rate = share of successful episodes, time to capture = their mean length (last window)
-    successes = list(model.ep_success_buffer)
-    lengths = [info["l"] for info in model.ep_info_buffer]
-    assert events.Scalars("rollout/capture_rate")[-1].value == pytest.approx(np.mean(successes), abs=1e-6)
-    captured = [length for length, ok in zip(lengths, successes, strict=True) if ok]
-    assert events.Scalars("rollout/time_to_capture")[-1].value == pytest.approx(np.mean(captured), abs=1e-6)
+    # capture rate = share of captures among the last stats_window_size episodes, time to capture = mean length
+    # of the last stats_window_size captures, both counted from what the env said (dones, infos)
+    outcomes = counter.outcomes
+    assert 0 < np.mean(outcomes) < 1, outcomes  # both kinds of episode ended: the rate tells them apart
+    window = model._stats_window_size
+    assert events.Scalars("rollout/capture_rate")[-1].value == pytest.approx(np.mean(outcomes[-window:]), abs=1e-6)
+    captured = [length for length, ok in zip(counter.lengths, outcomes, strict=True) if ok]
+    assert events.Scalars("rollout/time_to_capture")[-1].value == pytest.approx(np.mean(captured[-window:]), abs=1e-6)
 
 
 def test_predict_is_deterministic_and_vectorised() -> None:
@@ -483,20 +496,66 @@ def test_default_noise_is_the_papers_ou_process() -> None:
 
 
 def test_target_networks_follow_every_interval_with_tau() -> None:
-    model = tiny_model(nav_env(), tau=0.5, target_update_interval=3, learning_starts=40)
+    """Every target parameter (critics and actors, LayerNorms included) moves to ``(1 - tau) * target + tau *
+    online`` at every ``target_update_interval``-th update and stays put in between."""
+    model = tiny_model(
+        nav_env(), tau=0.5, target_update_interval=3, learning_starts=40, policy_kwargs={**TINY, "layer_norm": True}
+    )
     model.learn(41)  # one gradient step
     model.set_logger(configure(None, []))
-    target = model.policy.critic_target.layers[0].weight
-    online = model.policy.critic.layers[0].weight
+    pairs = [
+        (name, online, dict(target.named_parameters())[name])
+        for online_net, target in ((model.critic, model.critic_target), (model.actor, model.actor_target))
+        for name, online in online_net.named_parameters()
+    ]
+    assert len(pairs) == len(list(model.critic_target.parameters())) + len(list(model.actor_target.parameters()))
+    assert any(name.startswith("norms") for name, _, _ in pairs)
     history = []
     for _ in range(6):
-        before = target.detach().clone()
+        before = [target.detach().clone() for _, _, target in pairs]
         model.train(gradient_steps=1, batch_size=32)
-        history.append(not th.equal(before, target))
-        if history[-1]:
-            th.testing.assert_close(target, 0.5 * before + 0.5 * online.detach(), rtol=0, atol=1e-6)
+        moved = [not th.equal(b, target) for b, (_, _, target) in zip(before, pairs, strict=True)]
+        history.append(any(moved))
+        for b, (name, online, target) in zip(before, pairs, strict=True):
+            expected = 0.5 * b + 0.5 * online.detach() if history[-1] else b
+            th.testing.assert_close(target, expected, rtol=0, atol=1e-6, msg=f"target {name}")
     # _n_updates went 2..7: updates at 3 and 6
     assert history == [False, True, False, False, True, False]
+
+
+def test_ou_noise_restarts_per_env_at_its_own_episode_end() -> None:
+    """Each env has its own OU process; it restarts from 0 when that env's episode ends, the others continue."""
+    lengths = (3, 5)
+    venv = DummyVecEnv([lambda n=n: nav_env(max_steps=n, goal_radius=1e-9) for n in lengths])
+    model = tiny_model(venv, learning_starts=10_000)  # warm-up actions: no update needed, the noise is drawn alike
+    before: list[np.ndarray] = []  # the processes' states when an action is drawn (after the previous step's resets)
+    after: list[np.ndarray] = []  # ... at the end of each step (before its resets)
+    dones: list[np.ndarray] = []
+    sample_action = model._sample_action
+
+    def spy(*args: Any, **kwargs: Any) -> Any:
+        before.append(np.stack([noise.noise_prev.copy() for noise in model.action_noise.noises]))
+        return sample_action(*args, **kwargs)
+
+    class Record(BaseCallback):
+        def _on_step(self) -> bool:
+            after.append(np.stack([noise.noise_prev.copy() for noise in model.action_noise.noises]))
+            dones.append(self.locals["dones"].copy())
+            return True
+
+    model._sample_action = spy  # type: ignore[method-assign]
+    model.learn(2 * 16, callback=Record())
+    assert np.all(before[0] == 0)
+    restarts = []
+    for t in range(1, len(before)):
+        for k in range(len(lengths)):
+            if dones[t - 1][k]:
+                restarts.append((t, k))
+                assert np.all(before[t][k] == 0), f"env {k}'s process did not restart after its episode ended"
+            else:
+                assert np.all(after[t - 1][k] != 0)
+                np.testing.assert_array_equal(before[t][k], after[t - 1][k], err_msg=f"env {k} restarted mid-episode")
+    assert restarts == sorted([(t, 0) for t in (3, 6, 9, 12, 15)] + [(t, 1) for t in (5, 10, 15)])
 
 
 def test_same_seed_same_parameters() -> None:
