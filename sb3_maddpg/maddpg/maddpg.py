@@ -1,4 +1,8 @@
-"""MADDPG (Lowe et al. 2017) as a Stable-Baselines3 off-policy algorithm, with the MATD3 options."""
+"""MADDPG (Lowe et al. 2017) as a Stable-Baselines3 off-policy algorithm, with the MATD3 options.
+
+``MADDPG.train`` is the paper's Algorithm 1 update: critic targets, critic losses, actor losses, target
+update, in the style of SB3's ``TD3.train``.
+"""
 
 from __future__ import annotations
 
@@ -64,79 +68,66 @@ class MADDPG(OffPolicyAlgorithm):
     Multi-Agent Deep Deterministic Policy Gradient (MADDPG), with the MATD3 extensions as options.
 
     Decentralised actors ``mu_i(o_i)`` and per-agent centralised critics ``Q_i(o_1..o_N, a_1..a_N)`` trained
-    on per-agent rewards (equations (4)-(6) of the paper). The environment follows the convention:
-    observation ``Box(N, obs_dim)``, flat action ``Box(N * act_dim,)``, scalar team reward and
+    on per-agent rewards: equations (4)-(6) and Algorithm 1 of R. Lowe, Y. Wu, A. Tamar, J. Harb, P. Abbeel,
+    I. Mordatch, "Multi-Agent Actor-Critic for Mixed Cooperative-Competitive Environments", NeurIPS 2017
+    (https://arxiv.org/abs/1706.02275). MATD3 (Ackermann et al. 2019, https://arxiv.org/abs/1910.01465) is
+    ``n_critics=2``, ``policy_delay=2`` and ``target_policy_noise > 0``. The environment follows the
+    convention: observation ``Box(N, obs_dim)``, flat action ``Box(N * act_dim,)``, scalar team reward and
     ``info["agent_rewards"]`` of shape ``[N]``. Defaults are the paper's Table 1.
 
-    Paper: https://arxiv.org/abs/1706.02275 (MADDPG), https://arxiv.org/abs/1910.01465 (MATD3)
-
-    :param policy: The policy model to use (``"MlpPolicy"`` or a ``MADDPGPolicy`` subclass)
-    :param env: The environment to learn from (if registered in Gym, can be str)
-    :param learning_rate: learning rate of the actors' Adam optimizer (Table 1: 1e-4),
-        it can be a function of the current progress remaining (from 1 to 0)
-    :param critic_learning_rate: learning rate of the critics' optimizer (Table 1: 3e-4), a float or a
-        schedule; ``None`` uses ``learning_rate``
-    :param buffer_size: size of the replay buffer (Table 1: 1e6)
-    :param learning_starts: how many steps of the model to collect transitions for before learning starts
-        (uniform random actions until then, or ``warmup_policy``'s)
-    :param batch_size: Minibatch size for each gradient update (Table 1: 256)
-    :param tau: the soft update coefficient ("Polyak update", between 0 and 1; Table 1: 0.001)
-    :param gamma: the discount factor (Table 1: 0.99)
-    :param train_freq: Update the model every ``train_freq`` steps. Alternatively pass a tuple of frequency and unit
-        like ``(5, "step")`` or ``(2, "episode")``.
-    :param gradient_steps: How many gradient steps to do after each rollout (see ``train_freq``)
-        Set to ``-1`` means to do as many gradient steps as steps done in the environment
-        during the rollout.
-    :param action_noise: the exploration noise added to the (scaled) actions: ``"ornstein-uhlenbeck"``
-        (default; the paper's OU process with sigma 0.2, theta 0.15 in TF-Agents' form, one independent
-        process per action dimension, reset per env at episode end, see ``paper_ou_noise``), any SB3
-        ``ActionNoise`` sized ``N * act_dim``, or ``None`` for no noise
-    :param replay_buffer_class: Replay buffer class to use; must be a ``MultiAgentReplayBuffer`` (the
-        default when ``None``), which stores the per-agent rewards.
-    :param replay_buffer_kwargs: Keyword arguments to pass to the replay buffer on creation.
-    :param warmup_policy: what acts during the first ``learning_starts`` steps instead of uniform random
-        actions: ``None`` (SB3's uniform random actions) or any object with SB3's
-        ``predict(observation, deterministic=...)`` returning actions in the env's units for a batch of
-        (unnormalised) observations, e.g. a scripted controller that fills the replay buffer with
-        demonstrations; the exploration noise is added to its actions. Not saved with the model.
-    :param optimize_memory_usage: Enable a memory efficient variant of the replay buffer
-        at a cost of more complexity.
-        See https://github.com/DLR-RM/stable-baselines3/issues/37#issuecomment-637501195
-    :param target_update_interval: soft-update the target networks (with ``tau``) every this many gradient
-        steps, as TF-Agents' ``target_update_period`` (Table 1: 100)
-    :param policy_delay: update the actors once every ``policy_delay`` critic updates (1: MADDPG; MATD3: 2)
-    :param target_policy_noise: standard deviation of the Gaussian noise added to the target actions
-        (target policy smoothing; 0: MADDPG; MATD3: 0.2)
-    :param target_noise_clip: limit for the absolute value of the target policy smoothing noise
-    :param action_l2: weight of an L2 penalty on each actor's own (scaled, ``[-1, 1]``) actions in its loss,
-        ``action_l2 * mean(mu_i(o_i)^2)``, as ``action_l2`` of OpenAI Baselines' DDPG+HER: it keeps the actions off
-        the ``tanh`` saturation where the actor's gradient vanishes (0: the paper's MADDPG)
-    :param matmul_precision: precision of the float32 matmuls during ``train`` (torch's ``fp32_precision``
-        of the device's matmul backend, set for the update and restored after): ``None`` (default) leaves
-        torch's setting alone (exact float32 unless changed), ``"ieee"`` forces exact float32, ``"bf16"``
-        (CPU) multiplies in bfloat16 with float32 inputs, outputs and accumulation (oneDNN, fast on CPUs
-        with AMX/AVX512-BF16: ~3x on the critics' largest matmul; the products are rounded to 8 bits of
-        mantissa, as TPUs do by default), ``"tf32"`` (CUDA, or CPUs that support it)
-    :param torch_threads: number of intra-op threads torch uses, set with ``th.set_num_threads`` when the
-        model is set up (1 by default: these networks are small, a second thread gained <= 10% on a 2-core
-        machine and collapsed under load); ``None`` leaves torch's setting alone
-    :param flush_denormal: ``True`` (default) calls ``th.set_flush_denormal(True)`` when the model is set up (like
-        ``torch_threads``, a process-wide setting of the calling thread): float32 values below 1.2e-38 become 0.
-        Adam's moments of weights that get zero gradients (dead ReLU units) decay into that range and x86
-        arithmetic on such denormal numbers is ~100x slower: after ~1,600 updates ~15% of the critics'
-        moments were denormal and their Adam step took 2-4x longer. ``False`` or ``None`` leaves torch alone.
-    :param stats_window_size: Window size for the rollout logging, specifying the number of episodes to average
-        the reported success rate (capture rate), mean episode length, and mean reward over
-    :param tensorboard_log: the log location for tensorboard (if None, no logging)
-    :param policy_kwargs: additional arguments to be passed to the policy on creation (``net_arch``,
-        ``critic_action_layer``, ``n_critics``, ``share_actor``, ``share_critic``, ``append_agent_id``,
-        ``critic_input``, ... see ``MADDPGPolicy``)
-    :param verbose: Verbosity level: 0 for no output, 1 for info messages (such as device or wrappers used), 2 for
-        debug messages
-    :param seed: Seed for the pseudo random generators
-    :param device: Device (cpu, cuda, ...) on which the code should be run.
-        Setting it to auto, the code will be run on the GPU if possible.
-    :param _init_setup_model: Whether or not to build the network at the creation of the instance
+    :param policy: The policy: ``"MlpPolicy"`` or a ``MADDPGPolicy`` subclass.
+    :param env: The environment to learn from (if registered in Gym, can be str).
+    :param learning_rate: Learning rate of the actors' Adam optimizer (Table 1: 1e-4), a number or a
+        schedule of the progress remaining (from 1 to 0).
+    :param critic_learning_rate: Learning rate of the critics' optimizer (Table 1: 3e-4), a number or a
+        schedule; ``None`` uses ``learning_rate``.
+    :param buffer_size: Size of the replay buffer (Table 1: 1e6).
+    :param learning_starts: Env steps collected before the first update; until then the actions are uniform
+        random (or ``warmup_policy``'s).
+    :param batch_size: Minibatch size of each gradient update (Table 1: 256).
+    :param tau: Soft (Polyak) update coefficient of the target networks, in ``[0, 1]`` (Table 1: 0.001).
+    :param gamma: Discount factor (Table 1: 0.99).
+    :param train_freq: Update the model every ``train_freq`` env steps, or a tuple of a frequency and a unit such
+        as ``(5, "step")`` or ``(2, "episode")``.
+    :param gradient_steps: Gradient steps after each rollout (see ``train_freq``); ``-1`` does as many as env
+        steps were collected.
+    :param action_noise: Exploration noise added to the scaled actions: ``"ornstein-uhlenbeck"`` (default: the
+        paper's OU process, sigma 0.2 and theta 0.15, one process per action dimension and env, restarted
+        when that env's episode ends; see ``paper_ou_noise``), any SB3 ``ActionNoise`` sized ``N * act_dim``,
+        or ``None``.
+    :param replay_buffer_class: A ``MultiAgentReplayBuffer`` (the default when ``None``) or a subclass: it
+        stores the per-agent rewards.
+    :param replay_buffer_kwargs: Keyword arguments of the replay buffer.
+    :param warmup_policy: What acts during the first ``learning_starts`` steps instead of uniform random
+        actions: ``None`` or an object with SB3's ``predict(observation, deterministic=...)`` returning env-unit
+        actions for a batch of unnormalised observations (e.g. a scripted controller giving demonstrations);
+        the exploration noise is added to its actions. Not saved with the model.
+    :param optimize_memory_usage: SB3's memory-efficient replay buffer (next observations not stored twice).
+    :param target_update_interval: Soft-update the target networks every this many gradient steps, as
+        TF-Agents' ``target_update_period`` (Table 1: 100).
+    :param policy_delay: Update the actors once every ``policy_delay`` critic updates (MADDPG: 1, MATD3: 2).
+    :param target_policy_noise: Standard deviation of the Gaussian noise added to the target actions (target
+        policy smoothing; MADDPG: 0, MATD3: 0.2).
+    :param target_noise_clip: Limit of the absolute value of the target policy smoothing noise.
+    :param action_l2: Weight of an L2 penalty ``action_l2 * mean(mu_i(o_i)^2)`` on each actor's own scaled
+        actions, as in OpenAI Baselines' DDPG+HER; it keeps the actions off the ``tanh`` saturation (paper: 0).
+    :param matmul_precision: Precision of the float32 matmuls during ``train`` (torch's ``fp32_precision`` of the
+        device's matmul backend, restored after): ``None`` leaves torch's setting alone, ``"ieee"`` exact
+        float32, ``"bf16"`` (CPU, oneDNN) bfloat16 products with float32 accumulation, ``"tf32"`` (CUDA).
+    :param torch_threads: Torch intra-op threads, set with ``th.set_num_threads`` when the model is set up
+        (default 1: the networks are small); ``None`` leaves torch's setting alone.
+    :param flush_denormal: ``True`` (default) calls ``th.set_flush_denormal(True)`` when the model is set up (a
+        process-wide setting): float32 values below 1.2e-38 become 0, which keeps Adam's decaying moments of
+        dead units out of slow denormal arithmetic (docs/benchmarks.md). ``False`` or ``None`` leaves torch alone.
+    :param stats_window_size: Number of episodes over which the rollout statistics (capture rate, time to
+        capture, episode length and reward) are averaged.
+    :param tensorboard_log: Log location for tensorboard (``None``: no logging).
+    :param policy_kwargs: Keyword arguments of the policy (``net_arch``, ``layer_norm``, ``n_critics``,
+        ``critic_action_layer``, ``share_actor``, ``share_critic``, ``critic_input`` ... see ``MADDPGPolicy``).
+    :param verbose: Verbosity level: 0 no output, 1 info messages (device, wrappers), 2 debug messages.
+    :param seed: Seed of the pseudo random generators.
+    :param device: Device (cpu, cuda, ...) of the networks; ``"auto"`` uses the GPU if there is one.
+    :param _init_setup_model: Whether to build the networks and the buffer when the instance is created.
     """
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": MlpPolicy}

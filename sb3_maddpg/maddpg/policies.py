@@ -24,7 +24,7 @@ from sb3_maddpg.common.utils import multi_agent_dims
 MADDPG_FORMAT_VERSION = 1
 
 #: Default layer sizes: the paper's critic (joint observation -> 256 -> concat joint action -> 128 -> 1) and
-#: a 64-64 actor (the paper gives no actor sizes; 64-64 is the DESIGN.md benchmark architecture).
+#: a 64-64 actor (the paper's Table 1 gives no actor sizes; 64-64 is what the benchmarks and shipped models use).
 DEFAULT_NET_ARCH: dict[str, list[int]] = {"pi": [64, 64], "qf": [256, 128]}
 
 CRITIC_INPUTS: tuple[str, ...] = ("joint", "local")
@@ -275,7 +275,8 @@ class MultiAgentCritic(nn.Module):
 
 
 class MADDPGPolicy(BasePolicy):
-    """Policy class (actors, critics and their targets) for MADDPG.
+    """Policy class (actors, critics and their targets) for MADDPG (Lowe et al. 2017,
+    https://arxiv.org/abs/1706.02275): decentralised actors, per-agent centralised critics.
 
     Observation ``Box(N, obs_dim)``, flat action ``Box(N * act_dim,)``. Actor ``i`` maps agent ``i``'s
     observation to its action (squashed with ``tanh`` to ``[-1, 1]``, unscaled to the action bounds by
@@ -299,6 +300,8 @@ class MADDPGPolicy(BasePolicy):
     :param append_agent_id: With a shared actor or critic, append a one-hot agent index to its input.
     :param critic_input: ``"joint"`` (centralised critics, MADDPG) or ``"local"`` (each critic sees only its
         agent's observation and action: independent DDPG, for ablations).
+    :param layer_norm: A LayerNorm after every hidden layer, before its activation: ``True`` in the actors and
+        the critics, ``"critic"`` or ``"actor"`` in those only, ``False`` (default) in none.
     :param optimizer_class: The optimizer to use, ``th.optim.Adam`` by default.
     :param optimizer_kwargs: Additional keyword arguments, excluding the learning rate, to pass to the
         optimizer. Default for Adam/AdamW: ``{"fused": True}`` (one fused kernel per step on CPU and CUDA).
