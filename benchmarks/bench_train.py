@@ -9,6 +9,7 @@ the best round of each is reported (the least disturbed one), with the median be
 
     python benchmarks/bench_train.py                 # defaults: 1600 timed steps, 3 rounds
     python benchmarks/bench_train.py --steps 3200 --rounds 5 --markdown
+    python benchmarks/bench_train.py --against a284b8c --only "3 agents|@"  # this code vs an older commit
 
 Also prints the update cost alone (``model.train`` on a filled buffer, no env), which separates the
 algorithm from the simulator, and the floor of MADDPG's update (its matmuls, Adam steps and one sample with
@@ -19,10 +20,18 @@ from __future__ import annotations
 
 import argparse
 import copy
+import importlib
+import io
 import platform
+import re
 import statistics
+import subprocess
+import sys
+import tarfile
+import tempfile
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import gymnasium as gym
 import torch as th
@@ -49,13 +58,37 @@ def make_arenas() -> pursuit_evasion.PursuitEvasionVecEnv:
     return pursuit_evasion.PursuitEvasionVecEnv(N_ARENAS, seed=0, **ENV_KWARGS)
 
 
-def builders(warmup: int) -> dict[str, Callable[[], BaseAlgorithm]]:
+def maddpg_at(revision: str) -> type[BaseAlgorithm]:
+    """``MADDPG`` as of git ``revision``, imported beside this one: ``git archive`` of its ``sb3_maddpg/`` into a
+    temporary folder, renamed ``sb3_maddpg_<revision>`` (imports rewritten), so both run in one process."""
+    repo = Path(__file__).resolve().parents[1]
+    name = "sb3_maddpg_" + re.sub(r"\W", "_", revision)
+    archive = subprocess.run(["git", "archive", revision, "sb3_maddpg"], cwd=repo, capture_output=True, check=True)
+    root = Path(tempfile.mkdtemp())
+    with tarfile.open(fileobj=io.BytesIO(archive.stdout)) as tar:
+        tar.extractall(root, filter="data")
+    (root / "sb3_maddpg").rename(root / name)
+    for path in (root / name).rglob("*.py"):
+        path.write_text(re.sub(r"\bsb3_maddpg\b", name, path.read_text()))
+    sys.path.insert(0, str(root))
+    return importlib.import_module(name).MADDPG
+
+
+def builders(warmup: int, against: str | None = None) -> dict[str, Callable[[], BaseAlgorithm]]:
     common: dict = {"batch_size": 256, "train_freq": 1, "learning_starts": warmup, "seed": 0, "buffer_size": 200_000}
     common["policy_kwargs"] = {"net_arch": NET_ARCH}
     one = {**common, "gradient_steps": 1}
     arenas = {**common, "gradient_steps": N_ARENAS}
     fast = {"matmul_precision": "bf16"}
+    old: dict[str, Callable[[], BaseAlgorithm]] = {}
+    if against is not None:
+        old_maddpg = maddpg_at(against)
+        old = {
+            f"MADDPG @{against}, 1 env": lambda: old_maddpg("MlpPolicy", make_env(), **one),
+            f"MADDPG @{against}, {N_ARENAS} arenas": lambda: old_maddpg("MlpPolicy", make_arenas(), **arenas),
+        }
     return {
+        **old,
         BASELINE: lambda: TD3("MlpPolicy", make_env(), **one),
         "MADDPG (3 agents), 1 env": lambda: MADDPG("MlpPolicy", make_env(), **one),
         "MADDPG, bf16, 1 env": lambda: MADDPG("MlpPolicy", make_env(), **fast, **one),
@@ -149,6 +182,30 @@ def update_floor_seconds(model: MADDPG, repeats: int = 200) -> dict[str, float]:
     return parts
 
 
+def print_update_floor(
+    models: dict[str, BaseAlgorithm],
+    env_rates: dict[str, list[float]],
+    update_rates: dict[str, list[float]],
+    best_base: float,
+) -> None:
+    """The arithmetic floor of MADDPG's update, and what it allows at most with the rollout cost measured."""
+    maddpg_name = "MADDPG (3 agents), 1 env"
+    parts = update_floor_seconds(models[maddpg_name])  # type: ignore[arg-type]
+    floor = sum(parts.values())
+    rollout = 1.0 / max(env_rates[maddpg_name]) - 1.0 / max(update_rates[maddpg_name])
+    arenas_name = f"MADDPG (3 agents), {N_ARENAS} arenas"
+    rollout_arenas = max(0.0, 1.0 / max(env_rates[arenas_name]) - 1.0 / max(update_rates[arenas_name]))
+    detail = ", ".join(f"{name} {seconds * 1e6:.0f}" for name, seconds in parts.items())
+    print(f"MADDPG update floor (its matmuls, 2 fused Adam steps, 1 sample; nothing else): {floor * 1e6:.0f} us")
+    print(f"  ({detail} us); the full update measured above: {1e6 / max(update_rates[maddpg_name]):.0f} us")
+    for label, cost in (("1 env", rollout), (f"{N_ARENAS} arenas", rollout_arenas)):
+        bound = 1.0 / (floor + cost)
+        print(
+            f"  with the measured rollout cost per env step ({label}: {cost * 1e6:.0f} us): at most {bound:.0f} "
+            f"env-steps/s = {bound / best_base:.2f}x TD3"
+        )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--steps", type=int, default=1600, help="timed env steps per round (each with 1 update)")
@@ -157,11 +214,15 @@ def main() -> None:
     parser.add_argument("--updates", type=int, default=300, help="updates per round of the update-only timing")
     parser.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
     parser.add_argument("--markdown", action="store_true", help="also print a markdown table")
+    parser.add_argument("--against", help="also time MADDPG as of this git revision (same process, interleaved)")
+    parser.add_argument("--only", help="time only the rows matching this regex (and the TD3 1-env baseline)")
     args = parser.parse_args()
 
     th.set_num_threads(args.threads)
     models = {}
-    for name, build in builders(args.warmup).items():
+    for name, build in builders(args.warmup, args.against).items():
+        if args.only and name != BASELINE and not re.search(args.only, name):
+            continue
         model = build()
         if isinstance(model, MADDPG):
             model.torch_threads = args.threads
@@ -190,22 +251,9 @@ def main() -> None:
         rows.append((name, best, median, best / best_base, ubest, umedian, ubest / best_base_updates))
         print(f"{name:44s} {best:14.0f} ({median:6.0f})     {best / best_base:6.2f}x", end="")
         print(f" {ubest:12.0f} ({umedian:6.0f})    {ubest / best_base_updates:6.2f}x")
-    # the arithmetic floor of MADDPG's update, and what it allows at most with the rollout cost measured above
-    maddpg_name = "MADDPG (3 agents), 1 env"
-    parts = update_floor_seconds(models[maddpg_name])  # type: ignore[arg-type]
-    floor = sum(parts.values())
-    rollout = 1.0 / max(env_rates[maddpg_name]) - 1.0 / max(update_rates[maddpg_name])
-    arenas_name = f"MADDPG (3 agents), {N_ARENAS} arenas"
-    rollout_arenas = max(0.0, 1.0 / max(env_rates[arenas_name]) - 1.0 / max(update_rates[arenas_name]))
-    detail = ", ".join(f"{name} {seconds * 1e6:.0f}" for name, seconds in parts.items())
-    print(f"MADDPG update floor (its matmuls, 2 fused Adam steps, 1 sample; nothing else): {floor * 1e6:.0f} us")
-    print(f"  ({detail} us); the full update measured above: {1e6 / max(update_rates[maddpg_name]):.0f} us")
-    for label, cost in (("1 env", rollout), (f"{N_ARENAS} arenas", rollout_arenas)):
-        bound = 1.0 / (floor + cost)
-        print(
-            f"  with the measured rollout cost per env step ({label}: {cost * 1e6:.0f} us): at most {bound:.0f} "
-            f"env-steps/s = {bound / best_base:.2f}x TD3"
-        )
+    maddpg_name, arenas_name = "MADDPG (3 agents), 1 env", f"MADDPG (3 agents), {N_ARENAS} arenas"
+    if maddpg_name in models and arenas_name in models:
+        print_update_floor(models, env_rates, update_rates, best_base)
     if args.markdown:
         print()
         print("| algorithm | env-steps/s (best of rounds) | median | vs TD3 | updates/s alone | vs TD3 |")

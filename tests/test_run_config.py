@@ -99,13 +99,25 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
         ("PursuitEvasion-v0", {"n_timesteps": -5}, r"n_timesteps must be an int >= 1"),
         ("PursuitEvasion-v0", {"learning_starts": -1}, r"learning_starts must be an int >= 0"),
         ("PursuitEvasion-v0", {"tau": 2.0}, r"tau must be a number in \[0.0, 1.0\], got 2.0"),
-        ("PursuitEvasion-v0", {"learning_rate": "fast"}, r"learning_rate must be a number > 0 or 'lin_<number>'"),
-        ("PursuitEvasion-v0", {"train_freq": [1, "year"]}, r"train_freq must be an int >= 1 or \[int >= 1"),
+        (
+            "PursuitEvasion-v0",
+            {"learning_rate": "fast"},
+            r"learning_rate must be a number > 0, a schedule \(progress remaining -> rate\), got 'fast'",
+        ),
+        (
+            "PursuitEvasion-v0",
+            {"train_freq": [1, "year"]},
+            r"train_freq must be an int >= 1 or a tuple \(int >= 1, 'step' \| 'episode'\), got \(1, 'year'\)",
+        ),
         ("PursuitEvasion-v0", {"seed": 3}, r"'seed' cannot be set in the YAML \(use --seed\)"),
         ("PursuitEvasion-v0", {"frame_stack": 2}, r"unknown key\(s\) \['frame_stack'\] \(zoo wrappers"),
         ("PursuitEvasion-v0", {"noise_type": "pink"}, r"noise_type must be one of \['normal', 'ornstein-uhlenbeck'\]"),
         ("PursuitEvasion-v0", {"noise_type": "normal"}, r"noise_type needs noise_std"),
-        ("PursuitEvasion-v0", {"action_noise": "gauss"}, r"action_noise must be null or 'ornstein-uhlenbeck'"),
+        (
+            "PursuitEvasion-v0",
+            {"action_noise": "gauss"},
+            r"action_noise must be an SB3 ActionNoise, None or one of \('ornstein-uhlenbeck', 'ou'\), got 'gauss'",
+        ),
         ("PursuitEvasion-v0", {"normalize": True}, r"normalize: 'true' normalises the reward too"),
         ("PursuitEvasion-v0", {"policy": "CnnPolicy"}, r"policy must be one of \['MlpPolicy'\]"),
         ("PursuitEvasion-v0", {"policy_kwargs": "dict(net_arc=[64])"}, r"unknown policy_kwargs key\(s\) \['net_arc'\]"),
@@ -120,14 +132,43 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
         ("PursuitEvasion-v0", {"env_kwargs": {"evader_training_scale": 1.5}}, r"evader_training_scale must be in"),
         ("PursuitEvasion-Encircle-C1-v0", {"env_kwargs": {"condition": 2}}, r"contradicts the env id"),
         ("PursuitEvasion-v0", {"env_kwargs": [1, 2]}, r"env_kwargs must be a mapping"),
-        ("PursuitEvasion-v0", {"warmup_policy": "random"}, r"warmup_policy must be null or a scripted controller"),
-        ("PursuitEvasion-v0", {"matmul_precision": "fp8"}, r"matmul_precision must be null, 'ieee', 'bf16'"),
+        (
+            "PursuitEvasion-v0",
+            {"warmup_policy": "random"},
+            r"warmup_policy must be null or one of \['pure_pursuit', 'encircle'\], got 'random'",
+        ),
+        (
+            "PursuitEvasion-v0",
+            {"matmul_precision": "fp8"},
+            r"matmul_precision must be None or one of \['bf16', 'ieee', 'tf32'\], got 'fp8'",
+        ),
+        ("PursuitEvasion-v0", {"learning_rate": "lin_x"}, r"'lin_<number>' needs a number > 0 after 'lin_'"),
+        (
+            "PursuitEvasion-v0",
+            {"gradient_steps": 0},
+            r"gradient_steps \(or -1: as many as env steps\) must be an int >= 1",
+        ),
+        ("PursuitEvasion-v0", {"policy_kwargs": "dict(net_arch=[-1])"}, r"net_arch\['pi'\] must be a list of positive"),
+        ("PursuitEvasion-v0", {"policy_kwargs": {"layer_norm": "qf"}}, r"layer_norm must be one of \[False, True"),
         ("PursuitEvasion-v0", {"gradients": "auto"}, r"unknown key\(s\) \[.gradients.\]; accepted"),
     ],
 )
 def test_bad_entries_name_the_key_and_the_accepted_values(env_id, change, message):
     with pytest.raises(ConfigError, match=message):
         validate_entry(env_id, {**BASE, **change})
+
+
+def test_yaml_errors_are_the_constructors():
+    """One check per hyper-parameter: the YAML path reports MADDPG's own message, after the entry's name."""
+    from sb3_maddpg import MADDPG
+    from sb3_maddpg.common.envs import MultiAgentNavigationEnv
+
+    for change in ({"tau": 2.0}, {"batch_size": 0}, {"policy_kwargs": {"n_critics": 0}}):
+        with pytest.raises(ValueError) as direct:
+            MADDPG("MlpPolicy", MultiAgentNavigationEnv(), **change)
+        with pytest.raises(ConfigError) as from_yaml:
+            validate_entry("PursuitEvasion-v0", {**BASE, **change}, source="c.yml")
+        assert str(from_yaml.value) == f"c.yml [PursuitEvasion-v0]: {direct.value}"
 
 
 def test_zoo_only_keys_are_accepted_for_the_zoo():

@@ -6,9 +6,10 @@ holds ``n_timesteps``, ``policy``, ``policy_kwargs`` (a Python expression string
 algorithm's constructor. ``sb3-maddpg train`` reads it without rl_zoo3 and builds exactly what the zoo builds
 (schedules from ``lin_<x>`` strings, the zoo's noise objects, ``VecNormalize`` kwargs).
 
-Validation runs before anything is built: an unknown key, a value of the wrong type or out of range, an
-unknown condition, reward or evader, or a negative size raises :class:`ConfigError` naming the entry, the key
-and the accepted values.
+Validation runs before the env, the buffer or the run directory exist: an unknown key, an unknown condition,
+reward or evader raises :class:`ConfigError` naming the entry, the key and the accepted values; the algorithm's
+values are checked by ``MADDPG`` and ``MADDPGPolicy`` themselves (:func:`check_algorithm_arguments`), so the
+YAML and Python paths give the same message.
 """
 
 from __future__ import annotations
@@ -29,7 +30,6 @@ from pursuit_evasion.evaders import EVADERS
 from pursuit_evasion.registration import SCENARIO_ENV_IDS, is_pursuit_evasion_id, registered_kwargs
 
 __all__ = [
-    "ALGORITHM_KEY_SPECS",
     "RESERVED_KEYS",
     "TRAIN_ZOO_KEYS",
     "ZOO_ONLY_KEYS",
@@ -40,6 +40,7 @@ __all__ = [
     "build_action_noise",
     "build_callbacks",
     "build_model_kwargs",
+    "check_algorithm_arguments",
     "eval_expression",
     "load_run_config",
     "load_yaml",
@@ -88,6 +89,8 @@ ENV_ARGUMENTS: tuple[str, ...] = (
     "render_mode",
 )
 RENDER_MODES: tuple[Any, ...] = (None, "rgb_array", "human")
+#: ``warmup_policy`` names: scripted controllers the training layer builds for the entry's scenario.
+WARMUP_POLICY_NAMES: tuple[str, ...] = ("pure_pursuit", "encircle")
 
 
 def _is_int(value: Any) -> bool:
@@ -105,71 +108,6 @@ def _int_at_least(low: int) -> tuple[str, Callable[[Any], bool]]:
 def _number_in(low: float, high: float = math.inf) -> tuple[str, Callable[[Any], bool]]:
     text = f"a number >= {low}" if high == math.inf else f"a number in [{low}, {high}]"
     return text, lambda v: _is_number(v) and low <= v <= high
-
-
-def _learning_rate(v: Any) -> bool:
-    if isinstance(v, str):
-        parts = v.split("_")
-        return len(parts) == 2 and parts[0] == "lin" and _is_float_text(parts[1]) and float(parts[1]) > 0
-    return _is_number(v) and v > 0
-
-
-def _is_float_text(text: str) -> bool:
-    try:
-        return math.isfinite(float(text))
-    except ValueError:
-        return False
-
-
-def _train_freq(v: Any) -> bool:
-    if _is_int(v):
-        return v >= 1
-    return isinstance(v, list | tuple) and len(v) == 2 and _is_int(v[0]) and v[0] >= 1 and v[1] in ("step", "episode")
-
-
-def _dict_or_expression(v: Any) -> bool:
-    return isinstance(v, dict | str)
-
-
-#: Type and range of the algorithm's keyword arguments (other constructor arguments are accepted unchecked).
-ALGORITHM_KEY_SPECS: dict[str, tuple[str, Callable[[Any], bool]]] = {
-    "learning_rate": ("a number > 0 or 'lin_<number>' (linear schedule to 0)", _learning_rate),
-    "critic_learning_rate": (
-        "a number > 0, or null (same as learning_rate)",
-        lambda v: v is None or (_is_number(v) and v > 0),
-    ),
-    "buffer_size": _int_at_least(1),
-    "learning_starts": _int_at_least(0),
-    "batch_size": _int_at_least(1),
-    "tau": _number_in(0.0, 1.0),
-    "gamma": _number_in(0.0, 1.0),
-    "train_freq": ("an int >= 1 or [int >= 1, 'step' | 'episode']", _train_freq),
-    "gradient_steps": ("an int >= 1, or -1 (as many as env steps)", lambda v: _is_int(v) and (v >= 1 or v == -1)),
-    "action_noise": (
-        "null or 'ornstein-uhlenbeck' (the paper's OU process)",
-        lambda v: v in (None, "ornstein-uhlenbeck", "ou"),
-    ),
-    "replay_buffer_class": (
-        "a Python expression string (zoo format) or null",
-        lambda v: v is None or isinstance(v, str),
-    ),
-    "replay_buffer_kwargs": ("a mapping or a Python expression string", lambda v: v is None or _dict_or_expression(v)),
-    "optimize_memory_usage": ("true or false", lambda v: isinstance(v, bool)),
-    "target_update_interval": _int_at_least(1),
-    "policy_delay": _int_at_least(1),
-    "target_policy_noise": _number_in(0.0),
-    "target_noise_clip": _number_in(0.0),
-    "action_l2": _number_in(0.0),
-    "torch_threads": ("an int >= 1 or null", lambda v: v is None or (_is_int(v) and v >= 1)),
-    "warmup_policy": (
-        "null or a scripted controller name, 'pure_pursuit' or 'encircle'",
-        lambda v: v in (None, "pure_pursuit", "encircle"),
-    ),
-    "flush_denormal": ("true, false or null", lambda v: v is None or isinstance(v, bool)),
-    "matmul_precision": ("null, 'ieee', 'bf16' or 'tf32'", lambda v: v in (None, "ieee", "bf16", "tf32")),
-    "stats_window_size": _int_at_least(1),
-    "policy_kwargs": ('a mapping or a Python expression string, e.g. "dict(net_arch=[64, 64])"', _dict_or_expression),
-}
 
 
 def algorithm_keys() -> tuple[str, ...]:
@@ -376,16 +314,11 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
         _check(where, "n_envs", entry["n_envs"], _int_at_least(1))
     if "policy" in entry:
         _validate_policy(entry["policy"], where)
-    for key, spec in ALGORITHM_KEY_SPECS.items():
-        if key in entry:
-            _check(where, key, entry[key], spec)
     if "policy_kwargs" in entry:
         _validate_policy_kwargs(entry["policy_kwargs"], where)
-    buffer_kwargs = entry.get("replay_buffer_kwargs")
-    if isinstance(buffer_kwargs, str) and not isinstance(
-        eval_expression(buffer_kwargs, f"{where}.replay_buffer_kwargs"), dict
-    ):
-        raise ConfigError(f"{where}: replay_buffer_kwargs must give a dict, got {entry['replay_buffer_kwargs']!r}")
+    warmup = entry.get("warmup_policy")
+    if warmup is not None and warmup not in WARMUP_POLICY_NAMES:
+        raise ConfigError(f"{where}: warmup_policy must be null or one of {list(WARMUP_POLICY_NAMES)}, got {warmup!r}")
     if entry.get("replay_buffer_class") is not None:
         _validate_replay_buffer_class(entry["replay_buffer_class"], where)
     if "normalize" in entry:
@@ -403,6 +336,7 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
             raise ConfigError(f"{where}: noise_std needs noise_type, one of {list(NOISE_TYPES)}")
     if entry.get("callback") is not None:
         _validate_callback(entry["callback"], where)
+    check_algorithm_arguments(entry, where)
     if is_pursuit_evasion_id(env_id):
         validate_env_kwargs(env_id, entry.get("env_kwargs"), where)
     elif "env_kwargs" in entry and not isinstance(entry["env_kwargs"], dict | type(None)):
@@ -521,25 +455,69 @@ def build_callbacks(value: Any) -> list[Any]:
     return callbacks
 
 
+def preprocess_schedules(hyperparams: dict[str, Any]) -> dict[str, Any]:
+    """The zoo's schedule preprocessing: ``learning_rate: lin_<x>`` -> a linear schedule from ``x`` to 0, a number
+    -> a constant schedule (``rl_zoo3``'s ``ExperimentManager._preprocess_schedules``, in a few lines: the zoo's
+    own would pickle its ``SimpleLinearSchedule`` into the saved model, which then needs rl_zoo3 to load).
+    Values of other types are left for ``MADDPG`` to refuse.
+
+    :raises ConfigError: for a ``lin_`` string whose rest is not a number.
+    """
+    from stable_baselines3.common.utils import ConstantSchedule, LinearSchedule
+
+    value = hyperparams.get("learning_rate")
+    if isinstance(value, str) and value.startswith("lin_"):
+        if not (_is_float(value[4:]) and float(value[4:]) > 0):
+            raise ConfigError(f"learning_rate {value!r}: 'lin_<number>' needs a number > 0 after 'lin_'")
+        return {**hyperparams, "learning_rate": LinearSchedule(float(value[4:]), 0.0, 1.0)}
+    if isinstance(value, int | float) and not isinstance(value, bool) and value > 0:
+        return {**hyperparams, "learning_rate": ConstantSchedule(float(value))}
+    return hyperparams
+
+
+def _is_float(text: str) -> bool:
+    try:
+        return math.isfinite(float(text))
+    except ValueError:
+        return False
+
+
+def check_algorithm_arguments(entry: Mapping[str, Any], where: str) -> None:
+    """Run ``MADDPG``'s and its policy's own argument checks on an entry, building nothing big: no env, no
+    replay buffer; the policy's networks on placeholder spaces (2 agents with 1-D observations and actions).
+
+    :raises ConfigError: ``where`` followed by the constructor's message (which names the key and the value).
+    """
+    from gymnasium import spaces
+    from stable_baselines3.common.utils import ConstantSchedule
+
+    from sb3_maddpg.maddpg import MADDPG
+
+    try:
+        algorithm_entry = {key: value for key, value in entry.items() if key not in ZOO_ONLY_KEYS}
+        policy, kwargs = build_model_kwargs(algorithm_entry, n_actions=2)
+        model = MADDPG(policy, None, **kwargs, _init_setup_model=False)  # type: ignore[arg-type]
+        model.policy_class(  # type: ignore[call-arg]
+            spaces.Box(-1.0, 1.0, (2, 1)), spaces.Box(-1.0, 1.0, (2,)), ConstantSchedule(1e-4), **model.policy_kwargs
+        )
+    except (ValueError, TypeError, AttributeError, ImportError) as exc:
+        message = str(exc)
+        raise ConfigError(message if message.startswith(where) else f"{where}: {message}") from exc
+
+
 def build_model_kwargs(hyperparams: Mapping[str, Any], n_actions: int) -> tuple[Any, dict[str, Any]]:
     """``(policy, kwargs)`` for ``MADDPG(policy, env, **kwargs)`` from a validated entry, as the zoo builds them.
 
     :param hyperparams: a validated entry.
     :param n_actions: size of the flat action (for the zoo's noise objects).
     """
-    from stable_baselines3.common.utils import ConstantSchedule, LinearSchedule
-
     # warmup_policy names become controllers in the training layer, which knows the scenario
     kwargs = {k: copy.deepcopy(v) for k, v in hyperparams.items() if k not in (*TRAIN_ZOO_KEYS, "warmup_policy")}
     policy = hyperparams.get("policy", "MlpPolicy")
     if "." in policy:
         module_name, _, class_name = policy.rpartition(".")
         policy = getattr(importlib.import_module(module_name), class_name)
-    lr = kwargs.get("learning_rate")
-    if isinstance(lr, str):
-        kwargs["learning_rate"] = LinearSchedule(float(lr.split("_")[1]), 0.0, 1.0)
-    elif lr is not None:
-        kwargs["learning_rate"] = ConstantSchedule(float(lr))
+    kwargs = preprocess_schedules(kwargs)
     for key in ("policy_kwargs", "replay_buffer_kwargs", "replay_buffer_class"):
         if isinstance(kwargs.get(key), str):
             if key == "replay_buffer_class" and "." in kwargs[key] and not kwargs[key].strip().endswith(")"):

@@ -63,6 +63,21 @@ def _check_number(name: str, value: Any, low: float, high: float = float("inf"),
         raise ValueError(f"{name} must be {kind} {bounds}, got {value!r}")
 
 
+def _check_learning_rate(name: str, value: Any, optional: bool = False) -> None:
+    if (optional and value is None) or callable(value):
+        return
+    if isinstance(value, bool) or not isinstance(value, int | float | np.number) or not (0 < value < float("inf")):
+        also = ", None (same as learning_rate)" if optional else ""
+        raise ValueError(f"{name} must be a number > 0, a schedule (progress remaining -> rate){also}, got {value!r}")
+
+
+def _check_train_freq(value: Any) -> None:
+    unit = getattr(value[1], "value", value[1]) if isinstance(value, tuple) and len(value) == 2 else None
+    frequency = value[0] if unit in ("step", "episode") else value  # (n, "step") or SB3's TrainFreq
+    if not (isinstance(frequency, int | np.integer) and not isinstance(frequency, bool) and frequency >= 1):
+        raise ValueError(f"train_freq must be an int >= 1 or a tuple (int >= 1, 'step' | 'episode'), got {value!r}")
+
+
 class MADDPG(OffPolicyAlgorithm):
     """
     Multi-Agent Deep Deterministic Policy Gradient (MADDPG), with the MATD3 extensions as options.
@@ -177,6 +192,17 @@ class MADDPG(OffPolicyAlgorithm):
             )
         if action_noise is not None and not isinstance(action_noise, str | ActionNoise):
             raise ValueError(f"action_noise must be an SB3 ActionNoise, None or a name, got {action_noise!r}")
+        _check_learning_rate("learning_rate", learning_rate)
+        _check_learning_rate("critic_learning_rate", critic_learning_rate, optional=True)
+        _check_train_freq(train_freq)
+        if gradient_steps != -1 or isinstance(gradient_steps, bool):
+            _check_number("gradient_steps (or -1: as many as env steps)", gradient_steps, 1, integer=True)
+        _check_number("stats_window_size", stats_window_size, 1, integer=True)
+        for name, value in (("replay_buffer_kwargs", replay_buffer_kwargs), ("policy_kwargs", policy_kwargs)):
+            if value is not None and not isinstance(value, dict):
+                raise ValueError(f"{name} must be a dict or None, got {value!r}")
+        if not isinstance(optimize_memory_usage, bool):
+            raise ValueError(f"optimize_memory_usage must be True or False, got {optimize_memory_usage!r}")
         _check_number("buffer_size", buffer_size, 1, integer=True)
         _check_number("batch_size", batch_size, 1, integer=True)
         _check_number("learning_starts", learning_starts, 0, integer=True)
