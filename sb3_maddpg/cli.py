@@ -39,6 +39,17 @@ _positive_int = _int_at_least(1)
 _non_negative_int = _int_at_least(0)
 
 
+def _non_negative_float(text: str) -> float:
+    """An argparse ``type`` accepting finite numbers >= 0, with a message naming the bad value."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {text!r}") from None
+    if not (value >= 0 and value != float("inf")):
+        raise argparse.ArgumentTypeError(f"expected a finite number >= 0, got {text!r}")
+    return value
+
+
 def _add_train(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "train",
@@ -61,6 +72,12 @@ def _add_train(subparsers: Any) -> None:
     parser.add_argument("--eval-episodes", type=_positive_int, default=50, help="episodes per evaluation (50)")
     parser.add_argument(
         "--save-freq", type=_non_negative_int, help="env steps between checkpoints (default: see docs; 0: only at end)"
+    )
+    parser.add_argument(
+        "--save-interval-s",
+        type=_non_negative_float,
+        default=600.0,
+        help="seconds of training between checkpoints, besides --save-freq (default 600; 0: none by time)",
     )
     parser.add_argument(
         "--progress-bar", action=argparse.BooleanOptionalAction, default=None, help="default: on in a terminal"
@@ -198,9 +215,11 @@ def _fail(command: str, message: str, status: int = EXIT_USAGE) -> int:
 
 def _policies(args: argparse.Namespace, config: Any = None) -> list[Any]:
     from sb3_maddpg.common.policies import load_pursuer_policy
+    from sb3_maddpg.common.utils import resolve_device
 
     specs = [*args.model, *args.policy] if isinstance(args.model, list) else [args.model, *args.policy]
     specs = [spec for spec in specs if spec is not None]
+    resolve_device(args.device)  # also with scripted policies only: a bad --device is an error, not ignored
     if not specs:
         raise ValueError("give a MODEL (zip, run directory or scripted name) or --policy {encircle,pure_pursuit}")
     policies = [load_pursuer_policy(spec, config, args.device, args.trust_model) for spec in specs]
@@ -258,7 +277,10 @@ def run_train(args: argparse.Namespace) -> int:
             eval_freq = default_eval_freq(n) if args.eval_freq is None else args.eval_freq
             save_freq = default_save_freq(n) if args.save_freq is None else args.save_freq
             print(f"# {args.config} is valid; run directory would be {run_dir}")
-            print(f"# eval every {eval_freq} steps ({args.eval_episodes} episodes), checkpoint every {save_freq}")
+            print(
+                f"# eval every {eval_freq} steps ({args.eval_episodes} episodes), checkpoint every {save_freq} steps"
+                f" and every {args.save_interval_s:g} s"
+            )
             print(run_config.to_yaml(), end="")
             return EXIT_OK
         options = TrainOptions(
@@ -273,6 +295,7 @@ def run_train(args: argparse.Namespace) -> int:
             eval_freq=args.eval_freq,
             eval_episodes=args.eval_episodes,
             save_freq=args.save_freq,
+            save_interval_s=args.save_interval_s,
             progress_bar=progress,
             verbose=args.verbose,
             device=args.device,
@@ -336,7 +359,7 @@ def run_record(args: argparse.Namespace) -> int:
         if args.model is not None or args.policy:
             return _fail("record", "--from-log replays logs; do not give a MODEL or --policy with it")
         paths = [path for item in args.from_log for path in list_episode_logs(item)]
-        logs = [load_episode_log(path) for path in paths]
+        logs = [_load_log(load_episode_log, path) for path in paths]
         names = [path.stem for path in paths]
         labels = names
     else:
@@ -368,6 +391,19 @@ def run_record(args: argparse.Namespace) -> int:
     for path in written:
         print(f"wrote {path}")
     return EXIT_OK
+
+
+def _load_log(load: Callable[[Path], dict], path: Path) -> dict:
+    """An episode log, with an error that names the file whatever numpy's message says."""
+    import zipfile
+
+    try:
+        return load(path)
+    except (ValueError, OSError, EOFError, zipfile.BadZipFile, KeyError) as exc:
+        message = " ".join(str(exc).split())
+        if str(path) in message:
+            raise
+        raise ValueError(f"{path}: not an episode log (an .npz of sb3-maddpg record/evaluate): {message}") from None
 
 
 def run_plot(args: argparse.Namespace) -> int:

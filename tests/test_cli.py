@@ -69,7 +69,16 @@ def test_train_writes_the_run_directory(trained_run):
     assert [int(r["timesteps"]) for r in rows] == [300, 600, 800]  # the last: the final model
     assert all(0.0 <= float(r["eval_capture_rate"]) <= 1.0 for r in rows)
     checkpoints = sorted(p.name for p in (trained_run / "checkpoints").iterdir())
-    assert checkpoints == ["model_400_steps.zip", "model_800_steps.zip", "replay_buffer_800_steps.pkl"]
+    assert checkpoints == [
+        "best_400_steps.json",
+        "best_800_steps.json",
+        "best_model_400_steps.zip",
+        "best_model_800_steps.zip",
+        "model_400_steps.zip",
+        "model_800_steps.zip",
+        "replay_buffer_400_steps.pkl",  # the previous complete checkpoint stays
+        "replay_buffer_800_steps.pkl",
+    ]
     assert list((trained_run / "tensorboard").glob("MADDPG_1/events.out.tfevents.*"))
 
 

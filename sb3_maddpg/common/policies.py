@@ -203,8 +203,10 @@ class ModelPursuerPolicy:
             :class:`~sb3_maddpg.common.safe_loading.UntrustedModelError`.
         """
         from sb3_maddpg.common.safe_loading import load_policy_without_unpickling
+        from sb3_maddpg.common.utils import resolve_device
         from sb3_maddpg.maddpg import load_policy
 
+        device = str(resolve_device(device))
         path = Path(path)
         policy = load_policy(path, device=device) if trust_model else load_policy_without_unpickling(path, device)
         stats = _find_vecnormalize(path)
@@ -227,8 +229,14 @@ class ModelPursuerPolicy:
         episode_start: np.ndarray | None = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
-        """SB3's ``predict`` of the wrapped policy, after the observation normalisation."""
+        """SB3's ``predict`` of the wrapped policy, after the observation normalisation.
+
+        :raises ValueError: for a NaN or infinite observation (an actor would turn it into NaN commands).
+        """
         obs = np.asarray(observation, dtype=np.float32)
+        if not np.isfinite(obs).all():
+            where = tuple(int(i) for i in np.argwhere(~np.isfinite(obs))[0])
+            raise ValueError(f"observation {where} is {obs[where]}; {self.name} needs finite observations")
         if self.normalizer is not None:
             obs = self.normalizer(obs)
         return self.policy.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)

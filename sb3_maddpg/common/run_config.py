@@ -205,14 +205,22 @@ def load_yaml(path: str | Path) -> dict[str, dict[str, Any]]:
     if not path.is_file():
         raise ConfigError(f"config file {str(path)!r} does not exist")
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.safe_load(path.read_bytes().decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start}); is it a YAML?") from None
     except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML: {exc}") from exc
+        reason = " ".join(str(exc).split())  # PyYAML's message spans lines; the error is one line
+        raise ConfigError(f"{path}: not valid YAML: {reason}") from None
     if not isinstance(data, dict) or not data:
         raise ConfigError(f"{path}: expected a mapping of env id -> hyper-parameters, got {type(data).__name__}")
     for env_id, entry in data.items():
+        if not isinstance(env_id, str):
+            raise ConfigError(f"{path}: top-level key {env_id!r} must be an env id string (quote it)")
         if not isinstance(entry, dict):
             raise ConfigError(f"{path}: entry {env_id!r} must be a mapping of hyper-parameters, got {entry!r}")
+        bad_keys = [key for key in entry if not isinstance(key, str)]
+        if bad_keys:
+            raise ConfigError(f"{path}: entry {env_id!r} has key(s) {bad_keys} that are not names")
     return data
 
 
@@ -277,7 +285,7 @@ def validate_env_kwargs(env_id: str, env_kwargs: Any, where: str) -> ArenaConfig
             low = 3 if key != "max_steps" else 1
             raise ConfigError(f"{where}: env_kwargs.{key} must be an int >= {low}, got {merged[key]!r}")
     for key, value in merged.items():
-        if key != "c" and not _is_number(value):
+        if not (_is_number(value) or (key == "c" and value is None)):  # c: null means alpha * e
             raise ConfigError(f"{where}: env_kwargs.{key} must be a number, got {value!r}")
     try:
         return make_config(condition, **merged)
@@ -307,6 +315,8 @@ def normalize_kwargs(value: Any, where: str = "normalize") -> dict[str, Any] | N
 
 
 def _validate_callback(value: Any, where: str) -> None:
+    from sb3_maddpg.common.config_checks import check_callback_kwargs
+
     items = value if isinstance(value, list) else [value]
     for item in items:
         name = next(iter(item)) if isinstance(item, dict) and len(item) == 1 else item
@@ -315,6 +325,7 @@ def _validate_callback(value: Any, where: str) -> None:
                 f"{where}: callback must be 'module.ClassName', {{'module.ClassName': {{kwargs}}}} or a list of them, "
                 f"got {item!r}"
             )
+        check_callback_kwargs(item, where)
 
 
 def _validate_policy(value: Any, where: str) -> None:
@@ -386,8 +397,12 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
         eval_expression(buffer_kwargs, f"{where}.replay_buffer_kwargs"), dict
     ):
         raise ConfigError(f"{where}: replay_buffer_kwargs must give a dict, got {entry['replay_buffer_kwargs']!r}")
-    if entry.get("replay_buffer_class") is not None:
-        _validate_replay_buffer_class(entry["replay_buffer_class"], where)
+    buffer_class = _validate_replay_buffer_class(entry.get("replay_buffer_class"), where)
+    if buffer_kwargs is not None:
+        from sb3_maddpg.common.config_checks import check_replay_buffer_kwargs
+
+        parsed = eval_expression(buffer_kwargs, where) if isinstance(buffer_kwargs, str) else buffer_kwargs
+        check_replay_buffer_kwargs(buffer_class, parsed, where)
     if "normalize" in entry:
         normalize_kwargs(entry["normalize"], f"{where}.normalize")
     if entry.get("noise_type") is not None:
@@ -404,14 +419,29 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
     if entry.get("callback") is not None:
         _validate_callback(entry["callback"], where)
     if is_pursuit_evasion_id(env_id):
-        validate_env_kwargs(env_id, entry.get("env_kwargs"), where)
+        _validate_scenario_fit(env_id, entry, validate_env_kwargs(env_id, entry.get("env_kwargs"), where), where)
     elif "env_kwargs" in entry and not isinstance(entry["env_kwargs"], dict | type(None)):
         raise ConfigError(f"{where}: env_kwargs must be a mapping, got {entry['env_kwargs']!r}")
 
 
-def _validate_replay_buffer_class(value: str, where: str) -> None:
+def _validate_scenario_fit(env_id: str, entry: Mapping[str, Any], arena: ArenaConfig, where: str) -> None:
+    """The entry's memory and networks for the scenario's sizes (:mod:`sb3_maddpg.common.config_checks`)."""
+    from pursuit_evasion.observations import observation_dim
+    from sb3_maddpg.common.config_checks import check_memory_budget, check_policy_builds
+
+    reward = {**registered_kwargs(env_id), **(entry.get("env_kwargs") or {})}.get("reward", "encircle")
+    obs_dim = observation_dim(reward, arena.n_pursuers)
+    value = entry.get("policy_kwargs") or {}
+    policy_kwargs = eval_expression(value, f"{where}.policy_kwargs") if isinstance(value, str) else value
+    check_memory_budget({**entry, "policy_kwargs": policy_kwargs}, arena.n_pursuers, obs_dim, where)
+    check_policy_builds(policy_kwargs, arena.n_pursuers, obs_dim, where)
+
+
+def _validate_replay_buffer_class(value: str | None, where: str) -> type:
     from sb3_maddpg.common.buffers import MultiAgentReplayBuffer
 
+    if value is None:
+        return MultiAgentReplayBuffer
     if "." in value and not value.strip().endswith(")"):
         module_name, _, class_name = value.rpartition(".")
         try:
@@ -422,6 +452,7 @@ def _validate_replay_buffer_class(value: str, where: str) -> None:
         cls = eval_expression(value, f"{where}.replay_buffer_class")
     if not (isinstance(cls, type) and issubclass(cls, MultiAgentReplayBuffer)):
         raise ConfigError(f"{where}: replay_buffer_class must be MultiAgentReplayBuffer or a subclass, got {value!r}")
+    return cls
 
 
 def validate_file(path: str | Path, for_zoo: bool = False) -> dict[str, dict[str, Any]]:

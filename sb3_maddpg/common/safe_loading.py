@@ -82,6 +82,12 @@ class UntrustedModelError(ValueError):
     """A file that only full unpickling could read; the message names it, says why and gives the flag."""
 
 
+def _one_line(exc: BaseException, limit: int = 300) -> str:
+    """An exception's message on one line (torch's span several), cut to ``limit`` characters."""
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def _refuse(path: Path, why: str) -> UntrustedModelError:
     return UntrustedModelError(f"{path}: {why}; {TRUST_MODEL_HINT}")
 
@@ -106,7 +112,7 @@ def read_model_data(path: str | Path) -> dict[str, Any]:
     except (zipfile.BadZipFile, EOFError, OSError) as exc:
         if isinstance(exc, FileNotFoundError):
             raise
-        raise ModelFileError(f"{path}: not a readable zip file ({exc})") from None
+        raise ModelFileError(f"{path}: not a readable zip file ({_one_line(exc)})") from None
     try:
         data = json.loads(raw.decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
@@ -265,19 +271,23 @@ def load_policy_without_unpickling(path: str | Path, device: str = "cpu") -> Any
     try:
         state_dict = th.load(io.BytesIO(raw_weights), map_location=device, weights_only=True)
     except pickle.UnpicklingError as exc:
-        raise _refuse(path, f"its policy.pth holds more than tensors ({str(exc).splitlines()[0]})") from None
+        # torch reports both a refused object and plain garbage as UnpicklingError; only the first needs trust
+        refused = re.search(r"Unsupported (global|operand|class)[^.]*", str(exc))
+        if refused is not None:
+            raise _refuse(path, f"its policy.pth holds more than tensors ({refused.group(0)})") from None
+        raise ModelFileError(f"{path}: its policy.pth cannot be read ({_one_line(exc)})") from None
     except (RuntimeError, EOFError, ValueError) as exc:
-        raise ModelFileError(f"{path}: its policy.pth cannot be read ({str(exc).splitlines()[0]})") from None
+        raise ModelFileError(f"{path}: its policy.pth cannot be read ({_one_line(exc)})") from None
     try:
         policy = policy_class(observation_space, action_space, ConstantSchedule(0.0), **policy_kwargs)
-    except TypeError as exc:
+    except (TypeError, ValueError, AssertionError, RuntimeError) as exc:
         raise ModelFileError(
-            f"{path}: its policy_kwargs {policy_kwargs!r} do not fit {policy_class.__name__}: {exc}"
+            f"{path}: its policy_kwargs {policy_kwargs!r} do not fit {policy_class.__name__}: {_one_line(exc)}"
         ) from None
     try:
         policy.load_state_dict(state_dict)
     except (RuntimeError, TypeError, KeyError) as exc:
-        raise ModelFileError(f"{path}: its policy.pth does not fit the saved architecture ({exc})") from None
+        raise ModelFileError(f"{path}: its policy.pth does not fit the saved architecture ({_one_line(exc)})") from None
     policy = policy.to(device)
     policy.set_training_mode(False)
     return policy
@@ -309,9 +319,11 @@ def load_vecnormalize_without_unpickling(path: str | Path) -> Any:
     except pickle.UnpicklingError as exc:
         if "not a VecNormalize part" in str(exc):
             raise _refuse(path, str(exc)) from None
-        raise ModelFileError(f"{path}: not a readable VecNormalize pickle ({exc})") from None
+        raise ModelFileError(f"{path}: not a readable VecNormalize pickle ({_one_line(exc)})") from None
     except (EOFError, ValueError, TypeError, AttributeError, IndexError, KeyError) as exc:
-        raise ModelFileError(f"{path}: not a readable VecNormalize pickle ({type(exc).__name__}: {exc})") from None
+        raise ModelFileError(
+            f"{path}: not a readable VecNormalize pickle ({type(exc).__name__}: {_one_line(exc)})"
+        ) from None
     if not isinstance(loaded, VecNormalize):
         raise ModelFileError(f"{path}: holds a {type(loaded).__name__}, not a VecNormalize")
     return loaded

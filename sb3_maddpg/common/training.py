@@ -5,8 +5,9 @@ Run directory (``runs/<name>-<timestamp>/`` by default)::
     config.yml            the resolved entry (zoo format; command-line overrides applied)
     run.json              env id, seed, evaluation/checkpoint settings, versions, command, resume history
     tensorboard/MADDPG_1/ SB3's scalars plus per-episode ``episode/*`` and ``eval/*`` scalars
-    checkpoints/          model_<steps>_steps.zip (all), replay_buffer_<steps>_steps.pkl (the latest),
-                          vecnormalize_<steps>_steps.pkl (when normalising)
+    checkpoints/          model_<steps>_steps.zip (all), replay_buffer_<steps>_steps.pkl (the two latest),
+                          vecnormalize_<steps>_steps.pkl (when normalising), best_<steps>_steps.json and
+                          best_model_<steps>_steps.zip (the best model as it was at that checkpoint)
     best_model.zip        best periodic evaluation (capture rate, then shorter mean time to capture); best.json
     final_model.zip       the model at the end (a last checkpoint with the replay buffer is written too)
     summary.csv           one row per periodic evaluation
@@ -15,6 +16,15 @@ Periodic evaluations follow the paper's protocol (:mod:`sb3_maddpg.common.evalua
 with the full-strength evader, deterministic actions, the same starts every time. ``--resume RUN_DIR`` loads the
 latest checkpoint (model and replay buffer) and continues to ``n_timesteps`` with ``reset_num_timesteps=False``;
 SIGINT and SIGTERM write a checkpoint before exiting.
+
+A run can always go on. Checkpoints are written every ``save_freq`` steps and every ``save_interval_s`` seconds
+(default 10 minutes), each file through a ``.partial-*`` name that is fsynced and then renamed, the model zip last
+(a checkpoint is complete when its model zip exists); the previous complete checkpoint is kept until the next one is
+complete, so a broken newest checkpoint falls back to it. A resume after a kill (SIGKILL, a crash) makes the records
+true again: ``.partial-*`` leftovers are removed, ``summary.csv`` loses its rows after the checkpoint, the best model
+and ``best.json`` return to what they were at the checkpoint, and ``run.json`` marks the killed session
+(``"status": "killed"``, ``"discarded_after_steps"``). A run killed before its first checkpoint starts again from its
+``config.yml`` with its own seed.
 """
 
 from __future__ import annotations
@@ -22,6 +32,7 @@ from __future__ import annotations
 import csv
 import datetime as dt
 import json
+import math
 import os
 import platform
 import re
@@ -45,6 +56,7 @@ from sb3_maddpg.common.run_config import (
     load_run_config,
     normalize_kwargs,
 )
+from sb3_maddpg.common.utils import resolve_device
 
 __all__ = [
     "SUMMARY_FIELDS",
@@ -80,6 +92,8 @@ SUMMARY_FIELDS: tuple[str, ...] = (
     "new_best",
 )
 _CHECKPOINT = re.compile(r"^model_(\d+)_steps\.zip$")
+_CHECKPOINT_FILE = re.compile(r"^[a-z_]+_(\d+)_steps\.(zip|pkl|json)$")
+PARTIAL_PREFIX = ".partial-"
 
 
 def default_eval_freq(n_timesteps: int) -> int:
@@ -90,6 +104,12 @@ def default_eval_freq(n_timesteps: int) -> int:
 def default_save_freq(n_timesteps: int) -> int:
     """Every 100,000 steps, but at least 4 checkpoints in a run (and every >= 500 steps)."""
     return max(500, min(100_000, n_timesteps // 4))
+
+
+#: Seconds of training between checkpoints by default, whatever the step count (``--save-interval-s``).
+DEFAULT_SAVE_INTERVAL_S = 600.0
+#: Complete checkpoints whose replay buffer (and best-model copy) is kept: the newest and the one before it.
+KEPT_COMPLETE_CHECKPOINTS = 2
 
 
 @dataclass
@@ -107,6 +127,7 @@ class TrainOptions:
     :param eval_freq: env steps between evaluations (``None``: :func:`default_eval_freq`; 0 disables).
     :param eval_episodes: episodes per evaluation.
     :param save_freq: env steps between checkpoints (``None``: :func:`default_save_freq`; 0 disables).
+    :param save_interval_s: seconds of training between checkpoints (0 disables), besides ``save_freq``.
     :param progress_bar: show SB3's progress bar.
     :param verbose: SB3 verbosity.
     :param device: torch device.
@@ -124,6 +145,7 @@ class TrainOptions:
     eval_freq: int | None = None
     eval_episodes: int = 50
     save_freq: int | None = None
+    save_interval_s: float = DEFAULT_SAVE_INTERVAL_S
     progress_bar: bool = False
     verbose: int = 0
     device: str = "auto"
@@ -266,11 +288,32 @@ def latest_checkpoint(run_dir: str | Path) -> Checkpoint:
     return complete[-1]
 
 
+def _fsync(path: Path) -> None:
+    """Flush a file (or a folder's entries) to the disk, so that a rename after it never points at lost data."""
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
 def _atomic(path: Path, write: Callable[[Path], None]) -> None:
-    """Write through a temporary file in the same folder, then rename: a kill never leaves half a file."""
-    tmp = path.with_name(f".partial-{path.stem}{path.suffix}")
+    """Write through a ``.partial-*`` file in the same folder, fsync it, then rename it and fsync the folder: a kill
+    or a power cut never leaves half a file under ``path``."""
+    tmp = path.with_name(f"{PARTIAL_PREFIX}{path.stem}{path.suffix}")
     write(tmp)
+    _fsync(tmp)
     os.replace(tmp, path)
+    _fsync(path.parent)
+
+
+def remove_partial_files(run_dir: str | Path) -> list[Path]:
+    """Delete the ``.partial-*`` files a killed write left in the run directory and ``checkpoints/``."""
+    run_dir = Path(run_dir)
+    leftovers = [p for folder in (run_dir, run_dir / "checkpoints") for p in folder.glob(f"{PARTIAL_PREFIX}*")]
+    for path in leftovers:
+        path.unlink()
+    return leftovers
 
 
 def _tensorboard_writer(model: Any) -> Any:
@@ -417,7 +460,7 @@ def _callback_classes() -> tuple[type, type, type]:
                 }
                 _atomic(self.run_dir / "best_model.zip", self.model.save)
                 _save_vecnormalize(self.model, self.run_dir / "vecnormalize.pkl")
-                (self.run_dir / "best.json").write_text(json.dumps(self.best, indent=2))
+                _write_json(self.run_dir / "best.json", self.best)
             ep_rewards = [e["r"] for e in self.model.ep_info_buffer or []]
             row = {
                 "timesteps": step,
@@ -443,27 +486,36 @@ def _callback_classes() -> tuple[type, type, type]:
             )
 
     class ResumableCheckpointCallback(BaseCallback):
-        """Every ``save_freq`` env steps, write model, replay buffer and ``VecNormalize`` statistics to
-        ``checkpoints/`` (each through a temporary file), then delete older replay buffers (model zips stay).
+        """Every ``save_freq`` env steps and every ``save_interval_s`` seconds, write a checkpoint (model, replay
+        buffer, ``VecNormalize`` statistics, the best model so far) with :func:`save_checkpoint`.
 
         :param run_dir: the run directory.
-        :param save_freq: env steps between checkpoints (0: only :meth:`save` calls).
+        :param save_freq: env steps between checkpoints (0: none by step count).
+        :param save_interval_s: seconds of training between checkpoints (0: none by time); so that the first
+            checkpoint of a long run comes after minutes, not after ``save_freq`` steps.
         """
 
-        def __init__(self, run_dir: Path, save_freq: int) -> None:
+        def __init__(self, run_dir: Path, save_freq: int, save_interval_s: float = DEFAULT_SAVE_INTERVAL_S) -> None:
             super().__init__()
             self.folder = run_dir / "checkpoints"
             self.save_freq = save_freq
+            self.save_interval_s = save_interval_s
             self.next_save = 0
+            self.last_save_time = time.monotonic()
 
         def _on_training_start(self) -> None:
             if self.save_freq > 0:
                 self.next_save = (self.num_timesteps // self.save_freq + 1) * self.save_freq
+            self.last_save_time = time.monotonic()
 
         def _on_step(self) -> bool:
-            if self.save_freq > 0 and self.num_timesteps >= self.next_save:
-                self.next_save = (self.num_timesteps // self.save_freq + 1) * self.save_freq
+            due_by_steps = self.save_freq > 0 and self.num_timesteps >= self.next_save
+            due_by_time = self.save_interval_s > 0 and time.monotonic() - self.last_save_time >= self.save_interval_s
+            if due_by_steps or due_by_time:
+                if self.save_freq > 0:
+                    self.next_save = (self.num_timesteps // self.save_freq + 1) * self.save_freq
                 self.save()
+                self.last_save_time = time.monotonic()
             return True
 
         def save(self) -> Checkpoint:
@@ -472,9 +524,37 @@ def _callback_classes() -> tuple[type, type, type]:
     return EpisodeLogCallback, PaperEvalCallback, ResumableCheckpointCallback
 
 
+def _best_snapshot_paths(folder: Path, steps: int) -> tuple[Path, Path, Path]:
+    """Where checkpoint ``steps`` keeps the best model as it was then: json, zip, vecnormalize."""
+    stem = f"{steps}_steps"
+    return folder / f"best_{stem}.json", folder / f"best_model_{stem}.zip", folder / f"best_vecnormalize_{stem}.pkl"
+
+
+def _link_or_copy(source: Path, target: Path) -> None:
+    """``target`` holds ``source``'s bytes: a hard link (free; ``source`` is only ever replaced by a rename, so the
+    link keeps the old bytes), or a copy where the file system has no hard links."""
+    import shutil
+
+    target.unlink(missing_ok=True)
+    try:
+        os.link(source, target)
+    except OSError:
+        _atomic(target, lambda tmp: shutil.copyfile(source, tmp))
+
+
 def save_checkpoint(model: Any, run_dir: Path) -> Checkpoint:
-    """Write a checkpoint (model, replay buffer, ``VecNormalize``) at the model's step count; prune old buffers."""
-    folder = Path(run_dir) / "checkpoints"
+    """Write a checkpoint at the model's step count and prune the replay buffers of older ones.
+
+    Order: replay buffer, ``VecNormalize`` statistics, the best model's state (``best.json`` and
+    ``best_model.zip`` as they are now), then the model zip, which marks the checkpoint complete; only then are the
+    buffers and best-model copies of checkpoints older than the :data:`KEPT_COMPLETE_CHECKPOINTS` newest removed.
+
+    :param model: the model (its ``num_timesteps`` names the checkpoint).
+    :param run_dir: the run directory.
+    :return: the checkpoint written.
+    """
+    run_dir = Path(run_dir)
+    folder = run_dir / "checkpoints"
     folder.mkdir(parents=True, exist_ok=True)
     steps = int(model.num_timesteps)
     model_path = folder / f"model_{steps}_steps.zip"
@@ -482,11 +562,64 @@ def save_checkpoint(model: Any, run_dir: Path) -> Checkpoint:
     norm_path = folder / f"vecnormalize_{steps}_steps.pkl"
     _atomic(buffer_path, model.save_replay_buffer)
     has_norm = _save_vecnormalize(model, norm_path)
+    best_json, best_zip, best_norm = _best_snapshot_paths(folder, steps)
+    best = json.loads((run_dir / "best.json").read_text()) if (run_dir / "best.json").is_file() else None
+    _write_json(best_json, best)  # null: no best model yet at this checkpoint
+    for current, snapshot in ((run_dir / "best_model.zip", best_zip), (run_dir / "vecnormalize.pkl", best_norm)):
+        if best is not None and current.is_file():
+            _link_or_copy(current, snapshot)
     _atomic(model_path, model.save)
-    for old in folder.glob("replay_buffer_*_steps.pkl"):
-        if old != buffer_path:
-            old.unlink()
+    complete = [c.steps for c in list_checkpoints(run_dir) if c.replay_buffer is not None]
+    kept = set(complete[-KEPT_COMPLETE_CHECKPOINTS:]) | {steps}
+    for old in complete:
+        if old not in kept:
+            for path in (folder / f"replay_buffer_{old}_steps.pkl", *_best_snapshot_paths(folder, old)):
+                path.unlink(missing_ok=True)
     return Checkpoint(steps, model_path, buffer_path, norm_path if has_norm else None)
+
+
+def _restore_records(run_dir: Path, steps: int) -> None:
+    """Make the run's records those of checkpoint ``steps``: ``summary.csv`` rows after it are dropped, checkpoint
+    files of later steps (a checkpoint killed while being written, or one that did not load) are removed, and
+    ``best.json`` / ``best_model.zip`` / ``vecnormalize.pkl`` go back to the checkpoint's copies (removed when it had
+    no best model yet), so that nothing from a discarded stretch of training remains."""
+    for path in (run_dir / "checkpoints").glob("*_steps.*"):
+        match = _CHECKPOINT_FILE.match(path.name)
+        if match is not None and int(match.group(1)) > steps:
+            path.unlink()
+    summary = run_dir / "summary.csv"
+    if summary.is_file():
+        with open(summary, newline="") as file:
+            rows = [row for row in csv.DictReader(file) if _summary_steps(row) <= steps]
+        _atomic(summary, lambda tmp: _write_summary(tmp, rows))
+    best_json, best_zip, best_norm = _best_snapshot_paths(run_dir / "checkpoints", steps)
+    if not best_json.is_file():
+        return  # a checkpoint from before best-model copies were kept: leave the records as they are
+    best = json.loads(best_json.read_text())
+    for snapshot, name in ((best_zip, "best_model.zip"), (best_norm, "vecnormalize.pkl")):
+        if best is not None and snapshot.is_file():
+            _atomic(run_dir / name, lambda tmp, source=snapshot: _copy(source, tmp))
+        else:
+            (run_dir / name).unlink(missing_ok=True)
+    if best is None:
+        (run_dir / "best.json").unlink(missing_ok=True)
+    else:
+        _write_json(run_dir / "best.json", best)
+
+
+def _summary_steps(row: dict[str, str | None]) -> float:
+    """A ``summary.csv`` row's step count; infinite for a row a kill cut short (it is dropped with the stretch)."""
+    try:
+        complete = row.get(SUMMARY_FIELDS[-1]) is not None
+        return int(row["timesteps"] or "") if complete else math.inf
+    except (KeyError, ValueError):
+        return math.inf
+
+
+def _copy(source: Path, target: Path) -> None:
+    import shutil
+
+    shutil.copyfile(source, target)
 
 
 def _save_vecnormalize(model: Any, path: Path) -> bool:
@@ -503,6 +636,13 @@ def _mean(values: Sequence[float]) -> float | None:
 
 def _fmt(value: float | None) -> str:
     return "-" if value is None else f"{value:.2f}"
+
+
+def _write_summary(path: Path, rows: Sequence[dict[str, Any]]) -> None:
+    with open(path, "w", newline="") as file:
+        writer = csv.DictWriter(file, fieldnames=SUMMARY_FIELDS)
+        writer.writeheader()
+        writer.writerows(rows)
 
 
 def _append_summary(path: Path, row: dict[str, Any]) -> None:
@@ -532,8 +672,12 @@ def _sigterm_as_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
+def _write_json(path: Path, data: Any) -> None:
+    _atomic(path, lambda tmp: tmp.write_text(json.dumps(data, indent=2)))
+
+
 def _write_run_json(run_dir: Path, data: dict[str, Any]) -> None:
-    _atomic(run_dir / "run.json", lambda p: p.write_text(json.dumps(data, indent=2)))
+    _write_json(run_dir / "run.json", data)
 
 
 def _check_int(name: str, value: Any, low: int) -> None:
@@ -559,8 +703,8 @@ def _learn(
             run_dir, config, reward, evader, run["eval_freq"], run["eval_episodes"], run["eval_seed"], best
         )
         callbacks.append(eval_cb)
-    checkpoint_cb = checkpoint_cb_class(run_dir, run["save_freq"])
-    callbacks.append(checkpoint_cb)
+    save_interval_s = float(run.get("save_interval_s", DEFAULT_SAVE_INTERVAL_S))
+    callbacks.append(checkpoint_cb_class(run_dir, run["save_freq"], save_interval_s))
     callbacks += build_callbacks(run_config.hyperparams.get("callback"))
     remaining = run_config.n_timesteps - (0 if reset_num_timesteps else int(model.num_timesteps))
     interrupted = False
@@ -590,13 +734,32 @@ def _learn(
     return TrainResult(run_dir, checkpoint.steps, interrupted, final, eval_cb.best if eval_cb else best)
 
 
-def start_training(options: TrainOptions) -> TrainResult:
-    """Validate the config, create the run directory, train (see the module docstring)."""
+def _new_model(run_config: RunConfig, seed: int, device: str, verbose: int, run_dir: Path) -> Any:
+    """A fresh MADDPG for the entry, seeded, with its training env and warm-up policy (creates no files)."""
     import torch as th
     from stable_baselines3.common.utils import set_random_seed
 
     from sb3_maddpg.maddpg import MADDPG
 
+    env = make_train_env(run_config, seed)
+    policy, kwargs = build_model_kwargs(run_config.hyperparams, int(np.prod(env.action_space.shape)))
+    set_random_seed(seed)
+    th.set_num_threads(1)
+    model = MADDPG(
+        policy,
+        env,
+        seed=seed,
+        verbose=verbose,
+        device=device,
+        tensorboard_log=str(run_dir / "tensorboard"),
+        **kwargs,
+    )
+    attach_warmup_policy(model, run_config)
+    return model
+
+
+def start_training(options: TrainOptions) -> TrainResult:
+    """Validate the config, create the run directory, train (see the module docstring)."""
     if options.config is None:
         raise ConfigError("train needs a CONFIG (zoo-format YAML) or --resume RUN_DIR")
     _check_int("--seed", options.seed, 0)
@@ -605,6 +768,9 @@ def start_training(options: TrainOptions) -> TrainResult:
     _check_int("--eval-freq", options.eval_freq, 0)
     _check_int("--eval-episodes", options.eval_episodes, 1)
     _check_int("--save-freq", options.save_freq, 0)
+    if not (isinstance(options.save_interval_s, int | float) and 0 <= options.save_interval_s < float("inf")):
+        raise ConfigError(f"--save-interval-s must be a finite number >= 0, got {options.save_interval_s!r}")
+    device = resolve_device(options.device)
     overrides = {"n_timesteps": options.n_timesteps, "n_envs": options.n_envs}
     run_config = load_run_config(options.config, options.env_id, overrides)
     name = options.name or f"{run_config.env_id}-seed{options.seed}"
@@ -621,30 +787,76 @@ def start_training(options: TrainOptions) -> TrainResult:
         "eval_episodes": options.eval_episodes,
         "eval_seed": options.seed,
         "save_freq": default_save_freq(n) if options.save_freq is None else options.save_freq,
+        "save_interval_s": options.save_interval_s,
         "device": options.device,
+        "device_used": str(device),
         "versions": versions(),
         "sessions": [
             {"started": dt.datetime.now().isoformat(timespec="seconds"), "argv": options.argv, "from_steps": 0}
         ],
     }
-    env = make_train_env(run_config, options.seed)
-    policy, kwargs = build_model_kwargs(run_config.hyperparams, int(np.prod(env.action_space.shape)))
-    set_random_seed(options.seed)
-    th.set_num_threads(1)
-    model = MADDPG(  # before the run directory exists: a value MADDPG refuses leaves nothing behind
-        policy,
-        env,
-        seed=options.seed,
-        verbose=options.verbose,
-        device=options.device,
-        tensorboard_log=str(run_dir / "tensorboard"),
-        **kwargs,
-    )
-    attach_warmup_policy(model, run_config)
+    # before the run directory exists: a value MADDPG refuses leaves nothing behind
+    model = _new_model(run_config, options.seed, options.device, options.verbose, run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "config.yml").write_text(run_config.to_yaml())
-    _write_run_json(run_dir, run)
+    _atomic(run_dir / "config.yml", lambda tmp: tmp.write_text(run_config.to_yaml()))
+    _write_run_json(run_dir, run)  # last: a directory with run.json and config.yml can always be resumed
     return _learn(model, run_dir, run, run_config, None, options.progress_bar, reset_num_timesteps=True)
+
+
+def read_run_json(run_dir: str | Path) -> dict[str, Any]:
+    """A run directory's ``run.json``.
+
+    :param run_dir: the run directory.
+    :raises FileNotFoundError: if it is not a run directory (the message says how to start it again).
+    :raises ConfigError: if ``run.json`` is not the JSON object ``sb3-maddpg train`` writes.
+    """
+    run_dir = Path(run_dir)
+    path = run_dir / "run.json"
+    if not path.is_file() or not (run_dir / "config.yml").is_file():
+        raise FileNotFoundError(
+            f"{str(run_dir)!r} is not a run directory (no run.json and config.yml); a run killed while its directory "
+            f"was created has trained nothing: start it again with sb3-maddpg train CONFIG --run-dir {run_dir} "
+            "after removing the folder"
+        )
+    try:
+        run = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ConfigError(f"{path}: not valid JSON ({exc})") from None
+    required = {"env_id": str, "seed": int, "eval_freq": int, "eval_episodes": int, "save_freq": int, "sessions": list}
+    if not isinstance(run, dict):
+        raise ConfigError(f"{path}: expected a JSON object, got {type(run).__name__}")
+    for key, kind in required.items():
+        if not isinstance(run.get(key), kind):
+            raise ConfigError(f"{path}: {key} must be {kind.__name__}, got {run.get(key)!r}")
+    return run
+
+
+def _mark_killed_session(run: dict[str, Any], steps: int) -> None:
+    """A session with no status ended abnormally (SIGKILL, a crash, a power cut): say so, and from which step on
+    its training was discarded."""
+    last = run["sessions"][-1] if run["sessions"] else None
+    if isinstance(last, dict) and "status" not in last:
+        last.update({"status": "killed", "ended_abnormally": True, "discarded_after_steps": steps})
+
+
+def _load_checkpoint(checkpoint: Checkpoint, run_config: RunConfig, device: str, seed: int, kwargs: dict) -> Any:
+    """The model of a checkpoint with its replay buffer and its env (``VecNormalize`` statistics restored)."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from sb3_maddpg.maddpg import MADDPG
+
+    env = make_train_env(run_config, seed)
+    try:
+        if isinstance(env, VecNormalize):
+            if checkpoint.vecnormalize is None:
+                raise FileNotFoundError(f"{checkpoint.model}: the run normalises but has no vecnormalize checkpoint")
+            env = VecNormalize.load(str(checkpoint.vecnormalize), env.venv)
+        model = MADDPG.load(checkpoint.model, env=env, device=device, **kwargs)
+        model.load_replay_buffer(checkpoint.replay_buffer)
+    except BaseException:
+        env.close()
+        raise
+    return model
 
 
 def resume_training(
@@ -656,49 +868,67 @@ def resume_training(
 ) -> TrainResult:
     """Continue a run from its latest checkpoint (model and replay buffer), with ``reset_num_timesteps=False``.
 
+    A newest checkpoint that does not load falls back to the previous one (with a warning); a run killed before
+    its first checkpoint starts again from its ``config.yml`` and seed. The records are made those of the
+    checkpoint first (see the module docstring).
+
     :param run_dir: the run directory.
     :param n_timesteps: a new total (to extend a finished run); default the run's.
     :param progress_bar: show SB3's progress bar.
     :param verbose: SB3 verbosity (default: the saved model's).
     :param argv: the command line, stored in ``run.json``.
     """
+    import pickle
+    import sys
+    import zipfile
+
     import torch as th
     from stable_baselines3.common.utils import set_random_seed
-    from stable_baselines3.common.vec_env import VecNormalize
-
-    from sb3_maddpg.maddpg import MADDPG
 
     run_dir = Path(run_dir)
-    if not (run_dir / "run.json").is_file() or not (run_dir / "config.yml").is_file():
-        raise FileNotFoundError(f"{str(run_dir)!r} is not a run directory (no run.json and config.yml)")
+    run = read_run_json(run_dir)
     _check_int("--n-timesteps", n_timesteps, 1)
-    run = json.loads((run_dir / "run.json").read_text())
     run_config = load_run_config(run_dir / "config.yml", run["env_id"], {"n_timesteps": n_timesteps})
-    if n_timesteps is not None:
-        run["n_timesteps"] = n_timesteps
-        (run_dir / "config.yml").write_text(run_config.to_yaml())
-    checkpoint = latest_checkpoint(run_dir)
-    if checkpoint.steps >= run_config.n_timesteps:
+    try:
+        resolve_device(run.get("device", "auto"))
+    except ValueError as exc:
+        raise ConfigError(f"{run_dir / 'run.json'}: the run's {exc}") from None
+    remove_partial_files(run_dir)
+    complete = [c for c in list_checkpoints(run_dir) if c.replay_buffer is not None]
+    if not complete:
+        return _restart(run_dir, run, run_config, progress_bar, verbose, argv)
+    if complete[-1].steps >= run_config.n_timesteps:
         raise ConfigError(
-            f"{run_dir}: already at {checkpoint.steps} of n_timesteps={run_config.n_timesteps} steps; "
+            f"{run_dir}: already at {complete[-1].steps} of n_timesteps={run_config.n_timesteps} steps; "
             "pass --n-timesteps to train longer"
         )
+    if n_timesteps is not None:
+        run["n_timesteps"] = n_timesteps
+        _atomic(run_dir / "config.yml", lambda tmp: tmp.write_text(run_config.to_yaml()))
     # A continuation, not a replay: new starts, drawn from a seed that differs per session.
     session_seed = int(run["seed"]) + 1_000_003 * len(run["sessions"])
-    env = make_train_env(run_config, session_seed)
-    if isinstance(env, VecNormalize):
-        if checkpoint.vecnormalize is None:
-            raise FileNotFoundError(f"{checkpoint.model}: the run normalises but has no vecnormalize checkpoint")
-        env = VecNormalize.load(str(checkpoint.vecnormalize), env.venv)
     kwargs: dict[str, Any] = {"tensorboard_log": str(run_dir / "tensorboard")}
     if verbose is not None:
         kwargs["verbose"] = verbose
     set_random_seed(session_seed)
     th.set_num_threads(1)
-    model = MADDPG.load(checkpoint.model, env=env, device=run.get("device", "auto"), **kwargs)
-    model.load_replay_buffer(checkpoint.replay_buffer)
+    # what SB3, torch, pickle and zipfile raise on a truncated or garbled file (SB3 asserts on an empty zip)
+    broken = (OSError, EOFError, ValueError, RuntimeError, KeyError, AssertionError, pickle.UnpicklingError)
+    broken += (zipfile.BadZipFile,)
+    failures = []
+    for checkpoint in reversed(complete):
+        try:
+            model = _load_checkpoint(checkpoint, run_config, run.get("device", "auto"), session_seed, kwargs)
+            break
+        except broken as exc:
+            failures.append(f"{checkpoint.model.name} ({type(exc).__name__}: {' '.join(str(exc).split())[:200]})")
+            print(f"warning: checkpoint {failures[-1]} does not load; trying the one before", file=sys.stderr)
+    else:
+        raise ConfigError(f"{run_dir}: no checkpoint loads: {'; '.join(failures)}")
     model.set_random_seed(session_seed)
     attach_warmup_policy(model, run_config)
+    _mark_killed_session(run, checkpoint.steps)
+    _restore_records(run_dir, checkpoint.steps)
     run["sessions"].append(
         {
             "started": dt.datetime.now().isoformat(timespec="seconds"),
@@ -711,3 +941,36 @@ def resume_training(
     best_path = run_dir / "best.json"
     best = json.loads(best_path.read_text()) if best_path.is_file() else None
     return _learn(model, run_dir, run, run_config, best, progress_bar, reset_num_timesteps=False)
+
+
+def _restart(
+    run_dir: Path,
+    run: dict[str, Any],
+    run_config: RunConfig,
+    progress_bar: bool,
+    verbose: int | None,
+    argv: Sequence[str],
+) -> TrainResult:
+    """Start a run that was killed before its first checkpoint again, from step 0 with its own seed: it kept
+    nothing worth continuing, and its records so far are removed."""
+    import shutil
+
+    seed = int(run["seed"])
+    model = _new_model(run_config, seed, run.get("device", "auto"), 0 if verbose is None else verbose, run_dir)
+    _mark_killed_session(run, 0)
+    for name in ("tensorboard", "checkpoints"):
+        shutil.rmtree(run_dir / name, ignore_errors=True)
+    for name in ("summary.csv", "best.json", "best_model.zip", "vecnormalize.pkl", "final_model.zip"):
+        (run_dir / name).unlink(missing_ok=True)
+    run["n_timesteps"] = run_config.n_timesteps
+    run["sessions"].append(
+        {
+            "started": dt.datetime.now().isoformat(timespec="seconds"),
+            "argv": list(argv),
+            "from_steps": 0,
+            "seed": seed,
+            "restarted": "killed before its first checkpoint: started again from config.yml",
+        }
+    )
+    _write_run_json(run_dir, run)
+    return _learn(model, run_dir, run, run_config, None, progress_bar, reset_num_timesteps=True)

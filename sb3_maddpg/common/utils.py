@@ -8,7 +8,7 @@ per-agent rewards.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from gymnasium import spaces
@@ -66,3 +66,60 @@ def multi_agent_dims(observation_space: spaces.Space, action_space: spaces.Space
             f"the action space must have finite bounds, got low={action_space.low} high={action_space.high}"
         )
     return AgentDims(n_agents, obs_dim, action_dim // n_agents)
+
+
+def resolve_device(device: str) -> Any:
+    """The ``torch.device`` a ``--device`` value names, refusing one this machine cannot run on.
+
+    SB3's ``get_device`` quietly falls back to the CPU when CUDA is missing, so a run asked to use ``cuda`` would
+    train on the CPU and record ``cuda``; here that is an error instead.
+
+    :param device: ``"auto"`` (CUDA if available, else the CPU), ``"cpu"``, ``"cuda"``, ``"cuda:<index>"`` or
+        ``"mps"``.
+    :return: the device.
+    :raises ValueError: naming the value: not a device string, or a device this machine does not have.
+    """
+    import torch as th
+
+    if not isinstance(device, str):
+        raise ValueError(f"device must be a string such as 'cpu', 'cuda' or 'auto', got {device!r}")
+    if device == "auto":
+        return th.device("cuda" if th.cuda.is_available() else "cpu")
+    try:
+        resolved = th.device(device)
+    except (RuntimeError, TypeError, ValueError):
+        raise ValueError(f"device {device!r} is not a torch device; use auto, cpu, cuda, cuda:<index> or mps") from None
+    if resolved.type == "cuda":
+        if not th.cuda.is_available():
+            build = "built without CUDA" if th.version.cuda is None else "no CUDA GPU is visible"
+            raise ValueError(f"device {device!r}: CUDA is not available (torch {th.__version__}, {build}); use cpu")
+        if resolved.index is not None and resolved.index >= th.cuda.device_count():
+            raise ValueError(f"device {device!r}: this machine has {th.cuda.device_count()} CUDA device(s)")
+    elif resolved.type == "mps":
+        if not th.backends.mps.is_available():
+            raise ValueError(f"device {device!r}: MPS is not available on this machine; use cpu")
+    elif resolved.type != "cpu":
+        raise ValueError(f"device {device!r}: sb3-maddpg runs on auto, cpu, cuda, cuda:<index> or mps")
+    return resolved
+
+
+def available_memory_bytes() -> int | None:
+    """Memory the system could give a new allocation now (``MemAvailable`` of ``/proc/meminfo``), or ``None``
+    where that is unknown (not Linux)."""
+    try:
+        with open("/proc/meminfo") as file:
+            for line in file:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
+
+
+def format_bytes(count: float) -> str:
+    """``count`` bytes as ``"1.5 GiB"`` (binary units)."""
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB"):
+        if count < 1024 or unit == "TiB":
+            return f"{count:.1f} {unit}" if unit != "B" else f"{int(count)} B"
+        count /= 1024
+    raise AssertionError("unreachable")
