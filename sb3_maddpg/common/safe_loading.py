@@ -272,7 +272,7 @@ def load_policy_without_unpickling(path: str | Path, device: str = "cpu") -> Any
         state_dict = th.load(io.BytesIO(raw_weights), map_location=device, weights_only=True)
     except pickle.UnpicklingError as exc:
         # torch reports both a refused object and plain garbage as UnpicklingError; only the first needs trust
-        refused = re.search(r"Unsupported (global|operand|class)[^.]*", str(exc))
+        refused = re.search(r"Unsupported[^.]*|GLOBAL [\w.]+", str(exc))
         if refused is not None:
             raise _refuse(path, f"its policy.pth holds more than tensors ({refused.group(0)})") from None
         raise ModelFileError(f"{path}: its policy.pth cannot be read ({_one_line(exc)})") from None
