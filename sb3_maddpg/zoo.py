@@ -7,10 +7,18 @@ modules hold), registers the scenario env ids (``import pursuit_evasion``) and h
 ``train`` the repository's ``zoo_configs/maddpg.yml`` is the default ``-conf``; a config entry is validated
 before the zoo starts (a bad key fails with the accepted values). Needs the ``[zoo]`` extra (``rl_zoo3``).
 
+``train --optimize`` runs an Optuna study of MADDPG's hyper-parameters (:mod:`sb3_maddpg.sweeps`): the objective is
+the capture rate of the periodic evaluation; the study lives in ``--storage`` (default: the SQLite file
+``<log folder>/maddpg/<study name>.db``) under ``--study-name`` (default ``maddpg-<env id>``), so every worker
+started with the same command joins it. Two arguments are added to the zoo's: ``--search-space FILE`` (YAML ranges
+replacing :data:`sb3_maddpg.sweeps.DEFAULT_SEARCH_SPACE`'s) and ``--heartbeat-interval SECONDS`` (default 60; a
+dead worker's trial is marked failed after twice that). See docs/sweeps.md.
+
 Example::
 
     python -m sb3_maddpg.zoo train --env PursuitEvasion-Encircle-C1-v0 -conf zoo_configs/maddpg.yml -n 20000
     python -m sb3_maddpg.zoo enjoy --env PursuitEvasion-Encircle-C1-v0 -f logs --no-render -n 2500
+    python -m sb3_maddpg.zoo train --env PursuitEvasion-Encircle-C1-v0 -f logs --optimize --n-trials 20 -n 200000
 """
 
 from __future__ import annotations
@@ -20,7 +28,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-__all__ = ["COMMANDS", "DEFAULT_CONFIG", "main", "register_maddpg", "validate_zoo_arguments"]
+__all__ = ["COMMANDS", "DEFAULT_CONFIG", "main", "prepare_sweep", "register_maddpg", "validate_zoo_arguments"]
 
 COMMANDS: tuple[str, ...] = ("train", "enjoy")
 #: The repository's zoo config (present in a source checkout / editable install).
@@ -39,10 +47,12 @@ def register_maddpg() -> None:
 
     import pursuit_evasion  # noqa: F401  (registers PursuitEvasion-v0 and the six scenario ids)
     from sb3_maddpg import MADDPG
+    from sb3_maddpg.sweeps import register_maddpg_sampler
 
     rl_zoo3.ALGOS["maddpg"] = MADDPG
     for module in (rl_zoo3.utils, rl_zoo3.train, rl_zoo3.enjoy, rl_zoo3.exp_manager):
         module.ALGOS = rl_zoo3.ALGOS
+    register_maddpg_sampler()
 
 
 def _with_defaults(command: str, args: list[str]) -> list[str]:
@@ -73,6 +83,49 @@ def validate_zoo_arguments(args: Sequence[str]) -> None:
     validate_entry(env_id, entry, for_zoo=True, source=known.conf_file)
 
 
+def prepare_sweep(args: Sequence[str]) -> list[str]:
+    """For ``train --algo maddpg --optimize``: take out this wrapper's sweep arguments (``--search-space``,
+    ``--heartbeat-interval``), fill in the default ``--study-name`` and ``--storage``, validate all of them and
+    configure :mod:`sb3_maddpg.sweeps`; other commands pass through. Creates no study.
+
+    :param args: the zoo's ``train`` arguments (with ``--algo``).
+    :return: the arguments for the zoo.
+    :raises sb3_maddpg.sweeps.SweepError: a bad search space, an unreachable storage, a study maximising something
+        else.
+    """
+    from sb3_maddpg.sweeps import (
+        SweepOptions,
+        check_study_storage,
+        configure_sweep,
+        default_storage_url,
+        load_search_space,
+    )
+
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("--search-space", default=None)
+    parser.add_argument("--heartbeat-interval", type=int, default=60)
+    ours, rest = parser.parse_known_args(list(args))
+    zoo = argparse.ArgumentParser(add_help=False)
+    zoo.add_argument("--algo", default="ppo")
+    zoo.add_argument("--env", default="CartPole-v1")
+    zoo.add_argument("-f", "--log-folder", default="logs")
+    zoo.add_argument("-optimize", "--optimize-hyperparameters", action="store_true")
+    zoo.add_argument("--storage", default=None)
+    zoo.add_argument("--study-name", default=None)
+    known, _ = zoo.parse_known_args(rest)
+    options = SweepOptions(load_search_space(ours.search_space), ours.heartbeat_interval)
+    configure_sweep(options)  # the search space also converts a study's trial for the zoo's --trial-id
+    if known.algo != "maddpg" or not known.optimize_hyperparameters:
+        return rest
+    study_name = known.study_name or f"maddpg-{known.env}"
+    storage_url = known.storage or default_storage_url(known.log_folder, study_name)
+    rest += [] if known.study_name else ["--study-name", study_name]
+    rest += [] if known.storage else ["--storage", storage_url]
+    check_study_storage(storage_url, study_name, options.heartbeat_interval)
+    print(f"study {study_name!r} in {storage_url}; more workers join with the same command", flush=True)
+    return rest
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``train`` or ``enjoy`` of rl_zoo3 with MADDPG registered; returns the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -86,12 +139,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("sb3_maddpg.zoo needs rl_zoo3: pip install 'sb3-maddpg[zoo]'", file=sys.stderr)
         return 2
     from sb3_maddpg.common.run_config import ConfigError
+    from sb3_maddpg.sweeps import SweepError
 
     register_maddpg()
     if command == "train":
         try:
             validate_zoo_arguments(args)
-        except ConfigError as exc:
+            args = prepare_sweep(args)
+        except (ConfigError, SweepError) as exc:
             print(f"sb3_maddpg.zoo train: error: {exc}", file=sys.stderr)
             return 2
     import rl_zoo3.enjoy
