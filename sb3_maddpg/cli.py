@@ -69,6 +69,14 @@ def _add_train(subparsers: Any) -> None:
     parser.add_argument("--device", default="auto", help="torch device (default auto)")
     parser.add_argument("--resume", metavar="RUN_DIR", help="continue a run from its last checkpoint")
     parser.add_argument("--dry-run", action="store_true", help="validate and print the resolved config, then exit")
+    parser.add_argument(
+        "--seeds",
+        type=_non_negative_int,
+        nargs="+",
+        metavar="SEED",
+        help="train one run per seed, one after the other, into <runs-root>/<name>-seed<SEED>-<timestamp> "
+        "(replaces --seed); then compare them with `sb3-maddpg evaluate RUN_DIR ... --aggregate`",
+    )
     parser.set_defaults(func=run_train)
 
 
@@ -120,6 +128,12 @@ def _add_evaluate(subparsers: Any) -> None:
     parser.add_argument("--out", help="also write evaluation.md and evaluation.json into this folder")
     parser.add_argument("--json", action="store_true", help="print JSON instead of the markdown table")
     parser.add_argument("--save-episodes", metavar="DIR", help="save every episode's log (.npz) under DIR")
+    parser.add_argument(
+        "--aggregate",
+        action="store_true",
+        help="the MODELs are seeds of one configuration: also report, per condition, their capture rates and "
+        "the interquartile mean with a 95%% bootstrap interval (as rliable)",
+    )
     parser.set_defaults(func=run_evaluate)
 
 
@@ -230,6 +244,8 @@ def run_train(args: argparse.Namespace) -> int:
         start_training,
     )
 
+    if args.seeds is not None:
+        return _run_train_seeds(args)
     progress = sys.stderr.isatty() if args.progress_bar is None else args.progress_bar
     argv = list(sys.argv)
     if args.resume is not None:
@@ -287,20 +303,59 @@ def run_train(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _run_train_seeds(args: argparse.Namespace) -> int:
+    """``sb3-maddpg train CONFIG --seeds S1 S2 ...``: one ``train`` per seed (the config is validated first), then a
+    summary and the command that aggregates them."""
+    from sb3_maddpg.common.run_config import load_run_config
+    from sb3_maddpg.common.training import new_run_dir
+
+    conflicts = [flag for flag, value in (("--resume", args.resume), ("--run-dir", args.run_dir)) if value]
+    if conflicts:
+        return _fail("train", f"--seeds trains one new run directory per seed; it cannot take {', '.join(conflicts)}")
+    if args.config is None:
+        return _fail("train", "give a CONFIG (zoo-format YAML) with --seeds")
+    if len(set(args.seeds)) != len(args.seeds):
+        return _fail("train", f"--seeds has repeated seeds {args.seeds}")
+    run_config = load_run_config(args.config, args.env_id, {"n_timesteps": args.n_timesteps, "n_envs": args.n_envs})
+    name = args.name or run_config.env_id
+    run_dirs = []
+    for seed in args.seeds:
+        seed_name = f"{name}-seed{seed}"
+        run_dir = str(new_run_dir(args.runs_root, seed_name))
+        print(f"# seed {seed}: {run_dir}", flush=True)
+        one_seed = argparse.Namespace(**{**vars(args), "seeds": None, "seed": seed, "name": seed_name})
+        one_seed.run_dir = run_dir
+        status = run_train(one_seed)
+        if args.dry_run:
+            continue
+        if status != EXIT_OK:
+            print(f"seed {seed} stopped (exit {status}); runs so far: {' '.join(run_dirs + [run_dir])}")
+            return status
+        run_dirs.append(run_dir)
+    if run_dirs:
+        print(f"\n{len(run_dirs)} runs: {' '.join(run_dirs)}")
+        print(f"next: sb3-maddpg evaluate {' '.join(run_dirs)} --aggregate")
+    return EXIT_OK
+
+
 def run_evaluate(args: argparse.Namespace) -> int:
     """``sb3-maddpg evaluate``."""
     from sb3_maddpg.common.evaluation import evaluate_conditions, results_json, results_markdown
 
     policies = _policies(args)
+    if args.aggregate and len(policies) < 2:
+        return _fail("evaluate", f"--aggregate needs the runs of at least 2 seeds, got {len(policies)} MODEL")
     overrides = _scenario_overrides(args, policies)
     start = time.perf_counter()
     rows = evaluate_conditions(
         policies, args.condition, args.episodes, args.seed, args.evader, log_dir=args.save_episodes, **overrides
     )
     elapsed = time.perf_counter() - start
-    table = results_markdown(rows)
+    table, data = results_markdown(rows), results_json(rows)
+    if args.aggregate:
+        table, data = _with_aggregate(rows, table)
     if args.json:
-        print(results_json(rows))
+        print(data)
     else:
         print(table)
         print(
@@ -311,11 +366,28 @@ def run_evaluate(args: argparse.Namespace) -> int:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         (out / "evaluation.md").write_text(table + "\n")
-        (out / "evaluation.json").write_text(results_json(rows) + "\n")
+        (out / "evaluation.json").write_text(data + "\n")
         print(f"wrote {out / 'evaluation.md'} and {out / 'evaluation.json'}", file=sys.stderr)
     if args.save_episodes is not None:
         print(f"episode logs under {args.save_episodes}", file=sys.stderr)
     return EXIT_OK
+
+
+def _with_aggregate(rows: Sequence[Any], table: str) -> tuple[str, str]:
+    """The evaluation table and JSON with the over-seeds aggregate added (``evaluate --aggregate``)."""
+    import json
+    from dataclasses import asdict
+
+    from sb3_maddpg.common.aggregate import aggregate_markdown, aggregate_seeds
+    from sb3_maddpg.common.evaluation import results_json
+
+    aggregates = aggregate_seeds(rows)
+    table += (
+        f"\n\nOver the {len(aggregates[0].policies)} runs (seeds): interquartile mean of the capture rates with a "
+        "95% percentile bootstrap interval (50,000 resamples of the runs)\n\n" + aggregate_markdown(aggregates)
+    )
+    data = {"evaluations": json.loads(results_json(rows)), "aggregate": [asdict(item) for item in aggregates]}
+    return table, json.dumps(data, indent=2)
 
 
 def run_record(args: argparse.Namespace) -> int:
