@@ -170,6 +170,37 @@ def _add_plot(subparsers: Any) -> None:
     parser.set_defaults(func=run_plot)
 
 
+def _add_sweep(subparsers: Any) -> None:
+    parser = subparsers.add_parser(
+        "sweep",
+        help="tune hyper-parameters: an Optuna study through rl-baselines3-zoo (workers join with the same command)",
+        description="A front over `python -m sb3_maddpg.zoo train --optimize` (needs the [zoo] extra; PostgreSQL "
+        "needs [sweeps]): prints the zoo command it runs, then runs it. The objective is the capture rate of the "
+        "periodic evaluation; the study lives in --storage (default: a SQLite file in LOG_FOLDER/maddpg/), so the "
+        "same command started again, here or on another machine with a database URL, adds a worker to the study. "
+        "Each worker writes LOG_FOLDER/maddpg/<study>_best.yml (train it with `sb3-maddpg train`) and "
+        "<study>_trials.csv. See docs/sweeps.md.",
+    )
+    parser.add_argument("config", help="zoo-format YAML whose entry the trials start from, e.g. zoo_configs/quick.yml")
+    parser.add_argument("--env-id", help="entry (env id) of the YAML; default: the file's only entry")
+    parser.add_argument("--trials", type=_positive_int, default=10, help="trials this worker runs (default 10)")
+    parser.add_argument("--total-trials", type=_positive_int, help="stop once the study holds this many trials")
+    parser.add_argument("--storage", help="study database URL (default sqlite:///LOG_FOLDER/maddpg/<study>.db)")
+    parser.add_argument("--study-name", help="study name (default maddpg-<env id>)")
+    parser.add_argument(
+        "--search-space", help="YAML of ranges replacing the default ones (zoo_configs/search_space.yml)"
+    )
+    parser.add_argument("--n-timesteps", type=_positive_int, help="env steps per trial (default: the entry's)")
+    parser.add_argument("--evaluations", type=_positive_int, default=4, help="evaluations per trial, for pruning (4)")
+    parser.add_argument("--eval-episodes", type=_positive_int, default=20, help="episodes per evaluation (20)")
+    parser.add_argument("--sampler", choices=("tpe", "random"), default="tpe", help="Optuna sampler (default tpe)")
+    parser.add_argument("--pruner", choices=("median", "halving", "none"), default="median", help="(default median)")
+    parser.add_argument("--log-folder", default="logs", help="the zoo's log folder (default logs)")
+    parser.add_argument("--heartbeat-interval", type=_positive_int, default=60, help="seconds (default 60)")
+    parser.add_argument("--seed", type=_non_negative_int, default=0, help="seed of the trials (default 0)")
+    parser.set_defaults(func=run_sweep)
+
+
 def _add_deploy(subparsers: Any) -> None:
     try:
         from sb3_maddpg.deploy.cli import add_deploy_subparser
@@ -195,6 +226,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_evaluate(subparsers)
     _add_record(subparsers)
     _add_plot(subparsers)
+    _add_sweep(subparsers)
     _add_deploy(subparsers)
     return parser
 
@@ -388,6 +420,27 @@ def _with_aggregate(rows: Sequence[Any], table: str) -> tuple[str, str]:
     )
     data = {"evaluations": json.loads(results_json(rows)), "aggregate": [asdict(item) for item in aggregates]}
     return table, json.dumps(data, indent=2)
+
+
+def run_sweep(args: argparse.Namespace) -> int:
+    """``sb3-maddpg sweep``: the equivalent ``python -m sb3_maddpg.zoo train --optimize`` command, printed and run."""
+    import shlex
+
+    from sb3_maddpg import zoo
+    from sb3_maddpg.common.run_config import load_yaml, select_entry
+
+    env_id, _ = select_entry(load_yaml(args.config), args.env_id, args.config)
+    zoo_args = ["train", "--algo", "maddpg", "--env", env_id, "-conf", args.config, "-f", args.log_folder]
+    zoo_args += ["--optimize", "--n-trials", str(args.trials), "--n-evaluations", str(args.evaluations)]
+    zoo_args += ["--eval-episodes", str(args.eval_episodes), "--sampler", args.sampler, "--pruner", args.pruner]
+    zoo_args += ["--seed", str(args.seed), "--heartbeat-interval", str(args.heartbeat_interval)]
+    for flag, value in (("--max-total-trials", args.total_trials), ("--storage", args.storage),
+                        ("--study-name", args.study_name), ("--search-space", args.search_space),
+                        ("-n", args.n_timesteps)):  # fmt: skip
+        if value is not None:
+            zoo_args += [flag, str(value)]
+    print(f"# python -m sb3_maddpg.zoo {shlex.join(zoo_args)}", flush=True)
+    return zoo.main(zoo_args)
 
 
 def run_record(args: argparse.Namespace) -> int:

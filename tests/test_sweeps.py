@@ -348,3 +348,21 @@ def test_embedded_sqlite_study_shared_by_two_worker_processes(tmp_path):
         f"{socket.gethostname()}:{worker.pid}" for worker in workers
     )
     assert (tmp_path / "logs" / "maddpg" / f"maddpg-{ENV_ID}_best.yml").is_file()
+
+
+def test_sweep_command_is_the_zoo_command_with_the_embedded_sqlite_default(tmp_path, capsys):
+    from sb3_maddpg.cli import main as cli_main
+
+    config, space = _write(tmp_path)
+    logs = tmp_path / "logs"
+    args = ["sweep", str(config), "--trials", "1", "--n-timesteps", "100", "--evaluations", "1", "--eval-episodes", "1",
+            "--search-space", str(space), "--log-folder", str(logs), "--study-name", "front"]  # fmt: skip
+    assert cli_main(args) == 0
+    out = capsys.readouterr().out
+    assert out.startswith(f"# python -m sb3_maddpg.zoo train --algo maddpg --env {ENV_ID} -conf {config}")
+    trials = optuna.load_study(study_name="front", storage=f"sqlite:///{logs / 'maddpg' / 'front.db'}").trials
+    assert [t.state.name for t in trials] == ["COMPLETE"] and trials[0].user_attrs["seed"] == 0
+    assert set(trials[0].params) >= {"learning_rate", "tau", "batch_size", "noise", "share_actor"}
+    best = yaml.safe_load((logs / "maddpg" / "front_best.yml").read_text())[ENV_ID]
+    assert best["n_timesteps"] == TINY["n_timesteps"] and best["batch_size"] in (16, 32)  # the base entry's, as -n
+    assert (logs / "maddpg" / "front_trials.csv").read_text().splitlines()[1].startswith("0,COMPLETE,")
