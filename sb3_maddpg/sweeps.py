@@ -58,6 +58,7 @@ __all__ = [
     "open_storage",
     "register_maddpg_sampler",
     "sample_maddpg_params",
+    "search_space_record",
     "suggest_entry",
 ]
 
@@ -392,15 +393,31 @@ class _quiet_optuna:  # noqa: N801  (a context manager named like one)
         self._catch.__exit__(*exc)
 
 
-def check_study_storage(url: str, study_name: str, heartbeat_interval: int = 60) -> Any:
-    """Open ``url`` and check that study ``study_name``, if it exists, maximises (the capture rate); creates no
-    study.
+def search_space_record(space: Mapping[str, Parameter]) -> dict[str, dict[str, Any]]:
+    """``space`` as plain data (stored in the study's ``search_space`` user attribute, compared when a worker joins).
+
+    :param space: the search space.
+    """
+    return {
+        name: {"kind": p.kind, "low": p.low, "high": p.high, "log": p.log,
+               "choices": None if p.choices is None else list(p.choices)}
+        for name, p in sorted(space.items())
+    }  # fmt: skip
+
+
+def check_study_storage(
+    url: str, study_name: str, heartbeat_interval: int = 60, search_space: Mapping[str, Parameter] | None = None
+) -> Any:
+    """Open ``url`` and check that study ``study_name``, if it exists, maximises (the capture rate) and was started
+    with the same search space; creates no study.
 
     :param url: the storage URL.
     :param study_name: the study name.
     :param heartbeat_interval: see :func:`open_storage`.
+    :param search_space: this worker's search space (``None``: not compared).
     :return: the opened storage.
-    :raises SweepError: see :func:`open_storage`; the study exists with another direction or objectives.
+    :raises SweepError: see :func:`open_storage`; the study exists with another direction, or with another search
+        space (the message names the parameters that differ).
     """
     if not study_name:
         raise SweepError(f"study name must be a non-empty string, got {study_name!r}")
@@ -416,6 +433,16 @@ def check_study_storage(url: str, study_name: str, heartbeat_interval: int = 60)
             f"objective needs {DIRECTION}: choose another --study-name (or delete that study with "
             f"`optuna delete-study --study-name {study_name} --storage URL`)"
         )
+    recorded = storage.get_study_user_attrs(study_id).get("search_space")
+    if search_space is not None and recorded is not None:
+        ours = search_space_record(search_space)
+        differ = sorted(name for name in set(ours) | set(recorded) if ours.get(name) != recorded.get(name))
+        if differ:
+            raise SweepError(
+                f"study {study_name!r} in {_masked(url)} was started with another search space: {', '.join(differ)} "
+                f"differ (the study's: {', '.join(f'{n}={recorded.get(n)}' for n in differ)}); every worker of a "
+                "study needs the same --search-space"
+            )
     return storage
 
 
@@ -562,6 +589,7 @@ class MADDPGExperimentManager(ExperimentManager):
         if "env_id" not in study.user_attrs:
             study.set_user_attr("env_id", self.env_name.gym_id)
             study.set_user_attr("base_entry", _yaml_safe(self.base_entry))
+            study.set_user_attr("search_space", search_space_record(SWEEP_OPTIONS.search_space))
         try:
             if self.max_total_trials is not None:
                 # count running trials too, or every worker would add its own trials past the total
@@ -597,7 +625,8 @@ class MADDPGExperimentManager(ExperimentManager):
         best_path = folder / f"{study.study_name}_best.yml"
         header = (
             f"# Best trial of study {study.study_name!r} ({_masked(self.storage)}): trial {best.number}, "
-            f"capture rate {best.value:.3f} at the last evaluation, trained with seed {best.user_attrs.get('seed')}\n"
+            f"capture rate {best.value:.3f} at the last evaluation of {self.n_timesteps} steps, seed "
+            f"{best.user_attrs.get('seed')}\n"
             f"#   sb3-maddpg train {best_path} --env-id {self.env_name.gym_id}\n"
         )
         best_path.write_text(header + yaml.safe_dump({self.env_name.gym_id: _yaml_safe(entry)}, sort_keys=True))

@@ -90,8 +90,8 @@ def prepare_sweep(args: Sequence[str]) -> list[str]:
 
     :param args: the zoo's ``train`` arguments (with ``--algo``).
     :return: the arguments for the zoo.
-    :raises sb3_maddpg.sweeps.SweepError: a bad search space, an unreachable storage, a study maximising something
-        else.
+    :raises sb3_maddpg.sweeps.SweepError: a bad search space, an unreachable storage, a study of that name
+        minimising, or started with another search space.
     """
     from sb3_maddpg.sweeps import (
         SweepOptions,
@@ -121,7 +121,7 @@ def prepare_sweep(args: Sequence[str]) -> list[str]:
     storage_url = known.storage or default_storage_url(known.log_folder, study_name)
     rest += [] if known.study_name else ["--study-name", study_name]
     rest += [] if known.storage else ["--storage", storage_url]
-    check_study_storage(storage_url, study_name, options.heartbeat_interval)
+    check_study_storage(storage_url, study_name, options.heartbeat_interval, options.search_space)
     print(f"study {study_name!r} in {storage_url}; more workers join with the same command", flush=True)
     return rest
 

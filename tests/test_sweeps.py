@@ -36,6 +36,7 @@ from sb3_maddpg.sweeps import (  # noqa: E402
     convert_maddpg_params,
     load_search_space,
     sample_maddpg_params,
+    search_space_record,
     suggest_entry,
 )
 
@@ -210,6 +211,13 @@ def test_bad_storage_and_search_space_fail_in_one_line_and_leave_no_study(tmp_pa
     assert main(_worker_args(tmp_path, 1, "--storage", sqlite, "--study-name", "losses")) == 2
     error = capsys.readouterr().err
     assert "study 'losses' in sqlite:///" in error and "exists with direction minimize" in error
+    # a worker joining a study with another search space
+    joined = optuna.create_study(storage=sqlite, study_name="joined", direction="maximize")
+    joined.set_user_attr("search_space", search_space_record(load_search_space(_write(tmp_path)[1])))
+    check_study_storage(sqlite, "joined", search_space=load_search_space(tmp_path / "space.yml"))  # the same: fine
+    differ = "actor_layers, batch_size, critic_layers, gradient_steps differ"
+    with pytest.raises(SweepError, match=f"started with another search space: {differ}"):
+        check_study_storage(sqlite, "joined", search_space=DEFAULT_SEARCH_SPACE)
     # an empty range: refused before any storage is opened, so no default SQLite file appears
     (tmp_path / "empty.yml").write_text("noise_std: {low: 0.5, high: 0.1}\n")
     args = _worker_args(tmp_path, 1)
@@ -217,7 +225,7 @@ def test_bad_storage_and_search_space_fail_in_one_line_and_leave_no_study(tmp_pa
     assert main(args) == 2
     assert "noise_std: the range [0.5, 0.1] is empty (low > high)" in capsys.readouterr().err
     assert not (tmp_path / "logs").exists()
-    assert optuna.study.get_all_study_names(sqlite) == ["losses"]
+    assert sorted(optuna.study.get_all_study_names(sqlite)) == ["joined", "losses"]
 
 
 # ------------------------------------------------------------------------------------------ PostgreSQL
