@@ -151,8 +151,10 @@ def _parse_parameter(name: str, spec: Any, default: Parameter, source: str) -> P
         if set(spec) != {"choices"}:
             raise SweepError(f"{where}: a categorical parameter takes only 'choices', got keys {sorted(spec)}")
         choices = spec["choices"]
-        if not isinstance(choices, list) or not choices:
-            raise SweepError(f"{where}: choices {choices!r} is empty; give a non-empty list")
+        if not isinstance(choices, list):
+            raise SweepError(f"{where}: choices must be a list, got {choices!r}")
+        if not choices:
+            raise SweepError(f"{where}: choices [] is empty; give a non-empty list")
         accepted, check = _CHOICE_CHECKS[name]
         bad = [value for value in choices if not check(value)]
         if bad:
@@ -161,7 +163,7 @@ def _parse_parameter(name: str, spec: Any, default: Parameter, source: str) -> P
     unknown = set(spec) - {"low", "high", "log"}
     if unknown or not {"low", "high"} <= set(spec):
         raise SweepError(f"{where}: a range takes 'low', 'high' and optionally 'log', got keys {sorted(spec)}")
-    low, high, log = spec["low"], spec["high"], spec.get("log", default.log)
+    low, high, log = _yaml_float(spec["low"]), _yaml_float(spec["high"]), spec.get("log", default.log)
     number = int if default.kind == "int" else (int, float)
     for key, value in (("low", low), ("high", high)):
         if isinstance(value, bool) or not isinstance(value, number) or not math.isfinite(value):
@@ -178,6 +180,16 @@ def _parse_parameter(name: str, spec: Any, default: Parameter, source: str) -> P
     if name == "tau" and high > 1:
         raise SweepError(f"{where}: tau must be in (0, 1], got high {high!r}")
     return Parameter(default.kind, low, high, log=log)
+
+
+def _yaml_float(value: Any) -> Any:
+    """YAML 1.1 (PyYAML) reads ``1e-5`` without a dot as a string: take such a string as the number it spells."""
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            return value
+    return value
 
 
 def load_search_space(path: str | Path | None = None) -> dict[str, Parameter]:
@@ -577,6 +589,9 @@ class MADDPGExperimentManager(ExperimentManager):
     def hyperparameters_optimization(self) -> None:
         if self.algo != "maddpg":
             return super().hyperparameters_optimization()
+        # python -m sb3_maddpg.zoo fills both in; the defaults are for a caller of rl_zoo3.train itself
+        self.study_name = self.study_name or f"maddpg-{self.env_name.gym_id}"
+        self.storage = self.storage or default_storage_url(self.log_folder, self.study_name)
         storage = open_storage(self.storage, SWEEP_OPTIONS.heartbeat_interval)
         study = optuna.create_study(
             sampler=self._create_sampler(self.sampler),

@@ -87,9 +87,12 @@ def test_search_space_file_replaces_ranges_and_names_bad_ones(tmp_path):
     space = load_search_space(path)
     assert (space["tau"].low, space["tau"].high, space["tau"].log) == (0.001, 0.01, True)
     assert space["batch_size"].choices == (8,) and space["learning_rate"] == DEFAULT_SEARCH_SPACE["learning_rate"]
+    path.write_text("learning_rate: {low: 1e-5, high: 1e-4, log: true}\n")  # PyYAML reads 1e-5 as a string
+    assert (load_search_space(path)["learning_rate"].low, load_search_space(path)["learning_rate"].high) == (1e-5, 1e-4)
     bad = {
         "tau: {low: 0.01, high: 0.001}": "tau: the range [0.01, 0.001] is empty (low > high)",
         "batch_size: {choices: []}": "batch_size: choices [] is empty",
+        "batch_size: {choices: 64}": "batch_size: choices must be a list, got 64",
         "noise: {choices: [pink]}": "noise: choices ['pink'] are not names in ['paper-ou', 'normal']",
         "learning_rate: {low: 0, high: 0.1, log: true}": "learning_rate: low must be > 0 for a log range, got 0",
         "train_freq: {low: 1.5, high: 3}": "train_freq: low must be an int, got 1.5",
