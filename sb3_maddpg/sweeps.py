@@ -385,10 +385,24 @@ def open_storage(url: str, heartbeat_interval: int = 60) -> Any:
             if attempt == 2:
                 raise
             time.sleep(1.0)
-        except (sqlalchemy.exc.SQLAlchemyError, ImportError, ValueError) as exc:
+        except ImportError:
+            raise SweepError(f"cannot open the study storage {_masked(url)}: {_missing_driver(url)}") from None
+        except (sqlalchemy.exc.SQLAlchemyError, ValueError) as exc:
             reason = str(getattr(exc, "orig", None) or exc).strip().splitlines()[0]
             raise SweepError(f"cannot open the study storage {_masked(url)}: {type(exc).__name__}: {reason}") from None
     raise AssertionError("unreachable")
+
+
+def _missing_driver(url: str) -> str:
+    """Which database driver ``url`` needs and lacks (Optuna's own message does not say)."""
+    from sqlalchemy.engine import make_url
+
+    try:
+        make_url(url).get_dialect().import_dbapi()
+    except ImportError as exc:
+        hint = " (PostgreSQL: a postgresql+psycopg2:// URL with the [sweeps] extra)" if "postgres" in url else ""
+        return f"its database driver is not installed: {exc}{hint}"
+    return "its database driver cannot be imported"
 
 
 class _quiet_optuna:  # noqa: N801  (a context manager named like one)

@@ -201,8 +201,11 @@ def _free_port() -> int:
 def test_bad_storage_and_search_space_fail_in_one_line_and_leave_no_study(tmp_path, capsys):
     from sb3_maddpg.zoo import main
 
-    url = f"postgresql://sweeper:s3cret@127.0.0.1:{_free_port()}/studies"  # nothing listens there
-    with pytest.raises(SweepError, match=r"cannot open the study storage postgresql://sweeper:\*\*\*@127\.0\.0\.1"):
+    pytest.importorskip("psycopg2", reason="psycopg2 (the [sweeps] extra) is needed for a PostgreSQL storage")
+    url = f"postgresql+psycopg2://sweeper:s3cret@127.0.0.1:{_free_port()}/studies"  # nothing listens there
+    with pytest.raises(
+        SweepError, match=r"storage postgresql\+psycopg2://sweeper:\*\*\*@127\.0\.0\.1.*OperationalError"
+    ):
         check_study_storage(url, "s")
     assert main(_worker_args(tmp_path, 1, "--storage", url)) == 2
     error = capsys.readouterr().err.strip()
