@@ -29,6 +29,7 @@ import math
 import os
 import socket
 import time
+import warnings
 import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -355,7 +356,7 @@ def open_storage(url: str, heartbeat_interval: int = 60) -> Any:
     """An Optuna ``RDBStorage`` for ``url`` with worker heartbeats (a dead worker's trial becomes ``FAIL`` after
     ``2 * heartbeat_interval`` seconds without a heartbeat).
 
-    :param url: a SQLAlchemy URL: ``sqlite:///path.db``, ``postgresql://user:password@host:5432/db`` ...
+    :param url: a SQLAlchemy URL: ``sqlite:///path.db``, ``postgresql+psycopg2://user:password@host:5432/db`` ...
     :param heartbeat_interval: seconds between a running trial's heartbeats (>= 1).
     :raises SweepError: the URL is malformed, its driver is missing, or the database cannot be reached.
     """
@@ -373,7 +374,8 @@ def open_storage(url: str, heartbeat_interval: int = 60) -> Any:
         engine_kwargs = {"pool_pre_ping": True}
     for attempt in range(3):
         try:
-            with _quiet_optuna():
+            with warnings.catch_warnings():  # Optuna marks the heartbeat arguments experimental
+                warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
                 return optuna.storages.RDBStorage(
                     url,
                     engine_kwargs=engine_kwargs,
@@ -403,20 +405,6 @@ def _missing_driver(url: str) -> str:
         hint = " (PostgreSQL: a postgresql+psycopg2:// URL with the [sweeps] extra)" if "postgres" in url else ""
         return f"its database driver is not installed: {exc}{hint}"
     return "its database driver cannot be imported"
-
-
-class _quiet_optuna:  # noqa: N801  (a context manager named like one)
-    """Hide Optuna's ExperimentalWarning for the heartbeat arguments (they are stable since Optuna 2.9)."""
-
-    def __enter__(self) -> None:
-        import warnings
-
-        self._catch = warnings.catch_warnings()
-        self._catch.__enter__()
-        warnings.filterwarnings("ignore", message=".*heartbeat_interval|.*grace_period")
-
-    def __exit__(self, *exc: Any) -> None:
-        self._catch.__exit__(*exc)
 
 
 def search_space_record(space: Mapping[str, Parameter]) -> dict[str, dict[str, Any]]:
