@@ -404,6 +404,8 @@ def _missing_driver(url: str) -> str:
     except ImportError as exc:
         hint = " (PostgreSQL: a postgresql+psycopg2:// URL with the [sweeps] extra)" if "postgres" in url else ""
         return f"its database driver is not installed: {exc}{hint}"
+    except Exception as exc:  # an unknown dialect or driver name
+        return f"its database driver cannot be loaded: {type(exc).__name__}: {exc}"
     return "its database driver cannot be imported"
 
 
