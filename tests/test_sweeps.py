@@ -35,6 +35,7 @@ from sb3_maddpg.sweeps import (  # noqa: E402
     check_study_storage,
     convert_maddpg_params,
     load_search_space,
+    open_storage,
     sample_maddpg_params,
     search_space_record,
     suggest_entry,
@@ -280,7 +281,7 @@ def _zoo_worker(args: list[str], log: str) -> None:
 def _trials(url: str, study_name: str) -> list:
     """The study's trials, read through a storage that is closed again (forked workers must not share its
     connections)."""
-    storage = optuna.storages.RDBStorage(url)
+    storage = open_storage(url)  # retries while the workers race to create Optuna's tables, as they do
     try:
         return optuna.load_study(study_name=study_name, storage=storage).get_trials()
     except KeyError:
