@@ -171,7 +171,7 @@ YAML_ENTRY_CASES: list[tuple[dict[str, Any], tuple[str, ...]]] = [
     *[({key: -1}, (key, "-1")) for key in ("target_policy_noise", "target_noise_clip", "action_l2")],
     ({"warmup_policy": "bogus"}, ("warmup_policy", "'bogus'")),
     ({"flush_denormal": "x"}, ("flush_denormal", "'x'")),
-    ({"gradients": "bogus"}, ("gradients", "'bogus'")),
+    ({"gradients": "bogus"}, ("'gradients'", "accepted")),  # removed with the hand-written gradients
     ({"matmul_precision": "fp8"}, ("matmul_precision", "'fp8'")),
     # memory the machine does not have (refused before anything is allocated)
     ({"buffer_size": 10**12}, ("buffer_size=1000000000000", "available")),

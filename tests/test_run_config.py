@@ -168,7 +168,9 @@ def test_yaml_errors_are_the_constructors():
             MADDPG("MlpPolicy", MultiAgentNavigationEnv(), **change)
         with pytest.raises(ConfigError) as from_yaml:
             validate_entry("PursuitEvasion-v0", {**BASE, **change}, source="c.yml")
-        assert str(from_yaml.value) == f"c.yml [PursuitEvasion-v0]: {direct.value}"
+        # the constructor's own message, after the entry's name (and the policy_kwargs it came from)
+        message = str(from_yaml.value)
+        assert message.startswith("c.yml [PursuitEvasion-v0]: ") and message.endswith(str(direct.value))
 
 
 def test_zoo_only_keys_are_accepted_for_the_zoo():

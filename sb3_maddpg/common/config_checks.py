@@ -167,8 +167,13 @@ def check_memory_budget(entry: Mapping[str, Any], n_agents: int, obs_dim: int, w
     :param where: the entry, for the message.
     :raises ConfigError: with the figure each part would need and the memory available.
     """
-    n_envs = int(entry.get("n_envs", 1))
-    buffer_size = int(entry.get("buffer_size", 1_000_000))
+    try:
+        n_envs = int(entry.get("n_envs", 1))
+        buffer_size = int(entry.get("buffer_size", 1_000_000))
+    except (TypeError, ValueError):
+        return  # not a number: MADDPG's own check (which runs next) names the value
+    if n_envs < 1 or buffer_size < 1:
+        return
     rows = max(buffer_size // n_envs, 1) * n_envs
     observation_copies = 1 if entry.get("optimize_memory_usage") else 2
     # float32 observations (and next observations), actions, per-agent rewards, dones and timeouts

@@ -362,24 +362,32 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
             raise ConfigError(f"{where}: noise_std needs noise_type, one of {list(NOISE_TYPES)}")
     if entry.get("callback") is not None:
         _validate_callback(entry["callback"], where)
-    check_algorithm_arguments(entry, where)
-    if is_pursuit_evasion_id(env_id):
-        _validate_scenario_fit(env_id, entry, validate_env_kwargs(env_id, entry.get("env_kwargs"), where), where)
+    fit = None
+    if is_pursuit_evasion_id(env_id):  # the memory budget first: it names what is too big before torch allocates
+        fit = _scenario_fit(env_id, entry, validate_env_kwargs(env_id, entry.get("env_kwargs"), where), where)
     elif "env_kwargs" in entry and not isinstance(entry["env_kwargs"], dict | type(None)):
         raise ConfigError(f"{where}: env_kwargs must be a mapping, got {entry['env_kwargs']!r}")
+    check_algorithm_arguments(entry, where)
+    if fit is not None:
+        from sb3_maddpg.common.config_checks import check_policy_builds
+
+        check_policy_builds(*fit, where)
 
 
-def _validate_scenario_fit(env_id: str, entry: Mapping[str, Any], arena: ArenaConfig, where: str) -> None:
-    """The entry's memory and networks for the scenario's sizes (:mod:`sb3_maddpg.common.config_checks`)."""
+def _scenario_fit(
+    env_id: str, entry: Mapping[str, Any], arena: ArenaConfig, where: str
+) -> tuple[Mapping[str, Any], int, int]:
+    """The entry's memory budget for the scenario's sizes (:mod:`sb3_maddpg.common.config_checks`); returns
+    ``(policy_kwargs, n_pursuers, obs_dim)`` for the networks' check."""
     from pursuit_evasion.observations import observation_dim
-    from sb3_maddpg.common.config_checks import check_memory_budget, check_policy_builds
+    from sb3_maddpg.common.config_checks import check_memory_budget
 
-    reward = {**registered_kwargs(env_id), **(entry.get("env_kwargs") or {})}.get("reward", "encircle")
-    obs_dim = observation_dim(reward, arena.n_pursuers)
+    env_kwargs = {**registered_kwargs(env_id), **(entry.get("env_kwargs") or {})}
+    obs_dim = observation_dim(env_kwargs.get("observation") or env_kwargs.get("reward", "encircle"), arena.n_pursuers)
     value = entry.get("policy_kwargs") or {}
     policy_kwargs = eval_expression(value, f"{where}.policy_kwargs") if isinstance(value, str) else value
     check_memory_budget({**entry, "policy_kwargs": policy_kwargs}, arena.n_pursuers, obs_dim, where)
-    check_policy_builds(policy_kwargs, arena.n_pursuers, obs_dim, where)
+    return policy_kwargs, arena.n_pursuers, obs_dim
 
 
 def _validate_replay_buffer_class(value: str | None, where: str) -> type:
@@ -387,6 +395,8 @@ def _validate_replay_buffer_class(value: str | None, where: str) -> type:
 
     if value is None:
         return MultiAgentReplayBuffer
+    if not isinstance(value, str):
+        raise ConfigError(f"{where}: replay_buffer_class must be a class path such as 'module.Class', got {value!r}")
     if "." in value and not value.strip().endswith(")"):
         module_name, _, class_name = value.rpartition(".")
         try:
@@ -539,11 +549,19 @@ def check_algorithm_arguments(entry: Mapping[str, Any], where: str) -> None:
         algorithm_entry = {key: value for key, value in entry.items() if key not in ZOO_ONLY_KEYS}
         policy, kwargs = build_model_kwargs(algorithm_entry, n_actions=2)
         model = MADDPG(policy, None, **kwargs, _init_setup_model=False)  # type: ignore[arg-type]
+    except (ValueError, TypeError, AttributeError, ImportError) as exc:
+        message = str(exc)
+        raise ConfigError(message if message.startswith(where) else f"{where}: {message}") from exc
+    try:  # the policy's own checks; a message from deep inside (e.g. torch) still names the key it came from
         model.policy_class(  # type: ignore[call-arg]
             spaces.Box(-1.0, 1.0, (2, 1)), spaces.Box(-1.0, 1.0, (2,)), ConstantSchedule(1e-4), **model.policy_kwargs
         )
-    except (ValueError, TypeError, AttributeError, ImportError) as exc:
+    except (ValueError, TypeError, AttributeError, ImportError, RuntimeError) as exc:
         message = str(exc)
+        if "policy_kwargs" not in message:
+            given = entry.get("policy_kwargs")
+            parsed = eval_expression(given, where) if isinstance(given, str) else given
+            message = f"policy_kwargs {parsed!r}: {message}"
         raise ConfigError(message if message.startswith(where) else f"{where}: {message}") from exc
 
 

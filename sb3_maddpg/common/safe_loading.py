@@ -276,7 +276,7 @@ def load_policy_without_unpickling(path: str | Path, device: str = "cpu") -> Any
         if refused is not None:
             raise _refuse(path, f"its policy.pth holds more than tensors ({refused.group(0)})") from None
         raise ModelFileError(f"{path}: its policy.pth cannot be read ({_one_line(exc)})") from None
-    except (RuntimeError, EOFError, ValueError) as exc:
+    except (RuntimeError, EOFError, ValueError, IndexError, KeyError) as exc:  # a garbled file, whatever torch says
         raise ModelFileError(f"{path}: its policy.pth cannot be read ({_one_line(exc)})") from None
     try:
         policy = policy_class(observation_space, action_space, ConstantSchedule(0.0), **policy_kwargs)
