@@ -28,6 +28,7 @@ def time_to_result(run_dir: Path, target: float) -> dict:
     """The first evaluation of ``run_dir`` at or above ``target``: wall minutes, env steps, gradient steps."""
     entry = next(iter(yaml.safe_load((run_dir / "config.yml").read_text()).values()))
     updates_per_env_step = entry.get("gradient_steps", 1) / (entry.get("n_envs", 1) * entry.get("train_freq", 1))
+    warmup = entry.get("learning_starts", 0)  # random steps before the first update
     rows = list(csv.DictReader((run_dir / "summary.csv").open()))
     for row in rows:
         if row["eval_capture_rate"] and float(row["eval_capture_rate"]) >= target:
@@ -38,7 +39,7 @@ def time_to_result(run_dir: Path, target: float) -> dict:
                 "capture_rate": float(row["eval_capture_rate"]),
                 "wall_min": float(row["session_time_s"]) / 60,
                 "env_steps": steps,
-                "gradient_steps": int(steps * updates_per_env_step),
+                "gradient_steps": int(max(steps - warmup, 0) * updates_per_env_step),
             }
     last = rows[-1] if rows else {}
     return {
