@@ -150,7 +150,7 @@ def test_decode_poses_inverts_every_observation():
     rng = np.random.default_rng(0)
     pursuers = np.stack([sample_start(rng, config)[0] for _ in range(4)])
     evader = np.stack([sample_start(rng, config)[1] for _ in range(4)])
-    for kind in ("paper", "standard", "body"):
+    for kind in ("paper", "standard", "body", "pooled"):
         obs = observe(kind, pursuers, evader, config)
         assert infer_observation_kind(obs.shape[2], 3) == kind
         p, e = decode_poses(obs, config)
@@ -234,18 +234,19 @@ def test_near_wall_capture_share_counts_captures_within_ten_metres_of_the_wall()
     assert none.near_wall_capture_share is None
 
 
-def test_shared_actor_on_the_body_observation_drives_any_number_of_pursuers(tmp_path):
+@pytest.mark.parametrize("kind", ["body", "pooled"])
+def test_shared_actor_on_an_n_independent_observation_drives_any_number_of_pursuers(tmp_path, kind):
     from sb3_maddpg import MADDPG
 
-    env = PursuitEvasionVecEnv(n_envs=1, seed=0, observation="body")
+    env = PursuitEvasionVecEnv(n_envs=1, seed=0, observation=kind)
     kwargs = {"net_arch": [8], "share_actor": True, "append_agent_id": False}
     MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs=kwargs, seed=0).save(tmp_path / "body.zip")
     policy = load_pursuer_policy(tmp_path / "body.zip")
-    assert policy.observation == "body" and policy.drives_any_number
+    assert policy.observation == kind and policy.drives_any_number
     five = evaluate_policy_on_condition(policy, 3, n_episodes=2, max_steps=20, n_pursuers=5)
     assert five.n_episodes == 2
     # Each row gets the shared actor's action on that row alone: the 3-pursuer path agrees with it.
-    obs = observe("body", *(x[None] for x in sample_start(np.random.default_rng(2), make_config(1))), make_config(1))
+    obs = observe(kind, *(x[None] for x in sample_start(np.random.default_rng(2), make_config(1))), make_config(1))
     np.testing.assert_allclose(
         policy.act(obs, None, None, make_config(1)),
         policy.policy.agent_action(0, obs[0]).reshape(1, 3),

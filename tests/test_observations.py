@@ -6,7 +6,14 @@ import pytest
 from pursuit_evasion import PursuitEvasionEnv, PursuitEvasionParallelEnv, PursuitEvasionVecEnv
 from pursuit_evasion.config import make_config
 from pursuit_evasion.core import PursuitEvasionSimulator, sample_start
-from pursuit_evasion.observations import BODY_OBS_DIM, OBSERVATION_KINDS, body_observation, observation_bounds
+from pursuit_evasion.observations import (
+    BODY_OBS_DIM,
+    OBSERVATION_KINDS,
+    POOLED_OBS_DIM,
+    body_observation,
+    observation_bounds,
+    pooled_observation,
+)
 
 
 def _states(n_pursuers, n=16, seed=0):
@@ -59,6 +66,68 @@ def test_body_observation_is_invariant_to_rotating_the_scene_except_world_positi
     a, b = body_observation(pursuers, evader, config), body_observation(p2, e2, config)
     body_frame = [4, 5, 6, 7, 10, 11] + list(range(12, 25))
     np.testing.assert_allclose(a[..., body_frame], b[..., body_frame], atol=1e-5)
+
+
+@pytest.mark.parametrize("n_pursuers", [3, 4, 8])
+def test_pooled_observation_size_does_not_depend_on_n_and_stays_in_bounds(n_pursuers):
+    pursuers, evader, config = _states(n_pursuers)
+    obs = pooled_observation(pursuers, evader, config)
+    assert obs.shape == (16, n_pursuers, POOLED_OBS_DIM)
+    low, high = observation_bounds("pooled", n_pursuers)
+    assert np.all(obs >= low - 1e-6) and np.all(obs <= high + 1e-6)
+    # The part it shares with "body": own pose, the evader, the control circle, eq. 13's distances.
+    body = body_observation(pursuers, evader, config)
+    np.testing.assert_array_equal(obs[..., :12], body[..., :12])
+    np.testing.assert_array_equal(obs[..., 20:23], body[..., 22:25])
+
+
+@pytest.mark.parametrize("n_pursuers", [3, 5, 8])
+def test_pooled_observation_of_an_even_ring_is_the_same_for_any_n(n_pursuers):
+    """Evenly spaced around the evader, every pursuer's harmonic sums are (-1, 0, -1, 0) whatever N is."""
+    config = make_config(3, n_pursuers=n_pursuers)
+    angles = np.linspace(0.0, 2 * np.pi, n_pursuers, endpoint=False) + 0.3
+    pursuers = np.stack([5 + 10 * np.cos(angles), -3 + 10 * np.sin(angles), angles], axis=-1)[None]
+    obs = pooled_observation(pursuers, np.array([[5.0, -3.0, 0.2]]), config)[0]
+    np.testing.assert_allclose(obs[:, 12:16], np.tile([-1.0, 0.0, -1.0, 0.0], (n_pursuers, 1)), atol=1e-5)
+    far = 2 * config.arena_radius
+    np.testing.assert_allclose(obs[:, 16], 10 / far, atol=1e-6)  # mean teammate distance to the evader
+    np.testing.assert_allclose(obs[:, 19], 2 * 10 * np.sin(np.pi / n_pursuers) / far, atol=1e-6)  # nearest
+    # Teammates' centroid, hand-worked: (N e - p_i) / (N - 1), so (N / (N - 1)) * 10 m straight towards the evader
+    # for a pursuer heading radially outwards (its own heading is its angle around the evader): behind it.
+    np.testing.assert_allclose(obs[:, 17], -(n_pursuers / (n_pursuers - 1)) * 10 / far, atol=1e-5)
+    np.testing.assert_allclose(obs[:, 18], 0.0, atol=1e-5)
+
+
+def test_pooled_observation_does_not_depend_on_the_teammates_order():
+    pursuers, evader, config = _states(5, seed=4)
+    order = [3, 0, 4, 1, 2]
+    a = pooled_observation(pursuers, evader, config)
+    b = pooled_observation(pursuers[:, order], evader, config)
+    np.testing.assert_allclose(a[:, order], b, atol=1e-5)
+
+
+def test_pooled_observation_is_continuous_where_body_neighbours_swap():
+    """Teammate 1 crosses teammate 2 in angle around the evader (seen from pursuer 0): "body" jumps (its two
+    neighbour slots swap), the pooled teammates move by as little as the poses do."""
+    config = make_config(1)
+    evader = np.array([[0.0, 0.0, 0.0]])
+
+    def scene(angle_of_teammate_1):
+        return np.array(
+            [
+                [
+                    [10.0, 0.0, 0.0],
+                    [30 * np.cos(angle_of_teammate_1), 30 * np.sin(angle_of_teammate_1), 0.0],
+                    [-8.0, 0.0, 0.0],
+                ]
+            ]
+        )
+
+    before, after = scene(np.pi - 1e-3), scene(np.pi + 1e-3)
+    body_jump = np.abs(body_observation(after, evader, config) - body_observation(before, evader, config))[0, 0]
+    pooled_jump = np.abs(pooled_observation(after, evader, config) - pooled_observation(before, evader, config))[0, 0]
+    assert body_jump.max() > 0.1  # 30 m against 8 m in the swapped slots
+    assert pooled_jump.max() < 1e-2
 
 
 @pytest.mark.parametrize("observation", OBSERVATION_KINDS)

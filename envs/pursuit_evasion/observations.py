@@ -4,7 +4,10 @@
 - ``"standard"``: the standard solution's relative poses of every other agent (the default with its reward);
 - ``"body"``: designed here for encircling: the own body frame, continuous angles (cos/sin), eq. 13's incircle
   quantities and the two angular neighbours around the evader instead of every teammate, so its size does not
-  depend on N and one shared actor trained with 3 pursuers can drive 4..8.
+  depend on N and one shared actor trained with 3 pursuers can drive 4..8;
+- ``"pooled"``: ``"body"`` with the teammates pooled instead of picked: sums of angular harmonics around the
+  evader, their mean distance to it, their centroid and the nearest one's distance. Continuous in the poses
+  (picked neighbours swap when two teammates cross in angle) and the same for any ordering of the teammates.
 
 Normalisation (documented in docs/environment.md): positions are divided by the arena radius R (so they lie
 in [-1, 1]), headings by pi ([-1, 1)), distances by R, body-frame offsets by 2R. All outputs are float32
@@ -21,7 +24,9 @@ from pursuit_evasion.geometry import control_circle, wrap_angle
 __all__ = [
     "BODY_OBS_DIM",
     "ENCIRCLE_OBS_DIM",
+    "N_INDEPENDENT_OBSERVATIONS",
     "OBSERVATION_KINDS",
+    "POOLED_OBS_DIM",
     "body_observation",
     "default_observation",
     "encircle_observation",
@@ -29,6 +34,7 @@ __all__ = [
     "observation_bounds",
     "observation_dim",
     "observe",
+    "pooled_observation",
     "standard_observation",
     "standard_observation_bounds",
 ]
@@ -40,8 +46,14 @@ ENCIRCLE_OBS_DIM = 11
 #: See :func:`body_observation`.
 BODY_OBS_DIM = 25
 
+#: See :func:`pooled_observation`.
+POOLED_OBS_DIM = 23
+
 #: The observation kinds; ``None`` in a front's ``observation=`` means the reward's own (:func:`default_observation`).
-OBSERVATION_KINDS: tuple[str, ...] = ("paper", "standard", "body")
+OBSERVATION_KINDS: tuple[str, ...] = ("paper", "standard", "body", "pooled")
+
+#: The kinds whose size does not depend on N: one shared actor trained with one N can drive another.
+N_INDEPENDENT_OBSERVATIONS: tuple[str, ...] = ("body", "pooled")
 
 
 def default_observation(reward_kind: str) -> str:
@@ -108,6 +120,42 @@ def _in_body_frame(vector: np.ndarray, yaw: np.ndarray) -> tuple[np.ndarray, np.
     return cos * vector[..., 0] + sin * vector[..., 1], -sin * vector[..., 0] + cos * vector[..., 1]
 
 
+def _own_and_evader(
+    pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig, centre: np.ndarray, out: np.ndarray
+) -> None:
+    """Fill ``out[..., 0:12]``, the part :func:`body_observation` and :func:`pooled_observation` share: own
+    position and heading, the evader in the own frame, its world position, the control circle's centre."""
+    xy, yaw = pursuer_poses[..., :2], pursuer_poses[..., 2]
+    far = 2.0 * config.arena_radius
+    out[..., 0:2] = xy / config.arena_radius
+    out[..., 2], out[..., 3] = np.cos(yaw), np.sin(yaw)
+    forward, left = _in_body_frame(evader_pose[:, None, :2] - xy, yaw)
+    out[..., 4], out[..., 5] = forward / far, left / far
+    relative = evader_pose[:, None, 2] - yaw
+    out[..., 6], out[..., 7] = np.cos(relative), np.sin(relative)
+    out[..., 8:10] = evader_pose[:, None, :2] / config.arena_radius
+    forward, left = _in_body_frame(centre[:, None, :] - xy, yaw)
+    out[..., 10], out[..., 11] = forward / far, left / far
+
+
+def _incircle_distances(
+    pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig, centre: np.ndarray, radius: np.ndarray
+) -> np.ndarray:
+    """Eq. 13's Delta_avg / R, Delta(p_i -> ic) / R and Delta(in -> e) / R, ``[B, N, 3]``."""
+    to_centre = np.linalg.norm(pursuer_poses[..., :2] - centre[:, None, :], axis=-1)
+    evader_to_rim = np.linalg.norm(evader_pose[:, :2] - centre, axis=-1) - radius
+    n_pursuers = pursuer_poses.shape[1]
+    distances = np.stack(
+        [
+            np.repeat(to_centre.mean(axis=1, keepdims=True), n_pursuers, axis=1),
+            to_centre,
+            np.repeat(evader_to_rim[:, None], n_pursuers, axis=1),
+        ],
+        axis=-1,
+    )
+    return distances / config.arena_radius
+
+
 def body_observation(
     pursuer_poses: np.ndarray,
     evader_pose: np.ndarray,
@@ -139,19 +187,9 @@ def body_observation(
     n_batch, n_pursuers = pursuer_poses.shape[:2]
     centre, radius = control_circle(pursuer_poses[..., :2]) if circle is None else circle
     xy, yaw = pursuer_poses[..., :2], pursuer_poses[..., 2]
-    to_centre = np.linalg.norm(xy - centre[:, None, :], axis=-1)
-    evader_to_rim = np.linalg.norm(evader_pose[:, :2] - centre, axis=-1) - radius
     far = 2.0 * config.arena_radius
     obs = np.empty((n_batch, n_pursuers, BODY_OBS_DIM), dtype=np.float32)
-    obs[..., 0:2] = xy / config.arena_radius
-    obs[..., 2], obs[..., 3] = np.cos(yaw), np.sin(yaw)
-    forward, left = _in_body_frame(evader_pose[:, None, :2] - xy, yaw)
-    obs[..., 4], obs[..., 5] = forward / far, left / far
-    relative = evader_pose[:, None, 2] - yaw
-    obs[..., 6], obs[..., 7] = np.cos(relative), np.sin(relative)
-    obs[..., 8:10] = evader_pose[:, None, :2] / config.arena_radius
-    forward, left = _in_body_frame(centre[:, None, :] - xy, yaw)
-    obs[..., 10], obs[..., 11] = forward / far, left / far
+    _own_and_evader(pursuer_poses, evader_pose, config, centre, obs)
     # Angle of every pursuer around the evader; my neighbours are the nearest others counter-clockwise and
     # clockwise (an exact tie, e.g. two coincident teammates, picks the lower index).
     around = np.arctan2(xy[..., 1] - evader_pose[:, None, 1], xy[..., 0] - evader_pose[:, None, 0])
@@ -166,9 +204,7 @@ def body_observation(
         obs[..., first + 2], obs[..., first + 3] = np.cos(relative), np.sin(relative)
         angle = gap[rows, agents, j]
         obs[..., first + 4] = (angle if sign > 0 else 2.0 * np.pi - angle) / np.pi
-    obs[..., 22] = (to_centre.mean(axis=1) / config.arena_radius)[:, None]
-    obs[..., 23] = to_centre / config.arena_radius
-    obs[..., 24] = (evader_to_rim / config.arena_radius)[:, None]
+    obs[..., 22:25] = _incircle_distances(pursuer_poses, evader_pose, config, centre, radius)
     return obs
 
 
@@ -179,6 +215,69 @@ def body_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
     high = np.ones(BODY_OBS_DIM, dtype=np.float32)
     low[[16, 21, 22, 23]] = 0.0
     high[[16, 21, 22, 23, 24]] = 2.0
+    return np.tile(low, (n_pursuers, 1)), np.tile(high, (n_pursuers, 1))
+
+
+def pooled_observation(
+    pursuer_poses: np.ndarray,
+    evader_pose: np.ndarray,
+    config: ArenaConfig,
+    circle: tuple[np.ndarray, np.ndarray] | None = None,
+) -> np.ndarray:
+    """:func:`body_observation` with the teammates pooled instead of picked, 23 values per pursuer i. With
+    ``dphi_j`` the angle from me to teammate j around the evader, ``r_j`` its distance to the evader, and sums
+    and means over the N - 1 teammates:
+
+    ====== =====================================================================================
+    0-11   as :func:`body_observation` (own pose, the evader, the control circle's centre)
+    12-13  sum_j cos dphi_j, sum_j sin dphi_j
+    14-15  sum_j cos 2 dphi_j, sum_j sin 2 dphi_j
+    16     mean_j r_j / 2R
+    17-18  the teammates' centroid in the own frame (forward, left) / 2R
+    19     the distance to the nearest teammate / 2R
+    20-22  eq. 13's Delta_avg / R, Delta(p_i -> ic) / R, Delta(in -> e) / R
+    ====== =====================================================================================
+
+    Why sums of harmonics: with every pursuer evenly spaced around the evader, ``sum over all pursuers of
+    exp(i k phi) = 0`` for k = 1 .. N - 1, so the teammates' sums (mine excluded) are -1 and 0 for k = 1, 2 and
+    any N >= 3: the goal looks the same to the policy whatever N is. Sums are continuous in the poses (the
+    neighbours of ``"body"`` swap when two teammates cross in angle) and do not depend on the teammates' order.
+
+    :param pursuer_poses: ``[B, N, 3]``; ``evader_pose``: ``[B, 3]``; ``circle``: the control circle if known.
+    :return: float32 ``[B, N, 23]``.
+    """
+    n_batch, n_pursuers = pursuer_poses.shape[:2]
+    centre, radius = control_circle(pursuer_poses[..., :2]) if circle is None else circle
+    xy, yaw = pursuer_poses[..., :2], pursuer_poses[..., 2]
+    far = 2.0 * config.arena_radius
+    obs = np.empty((n_batch, n_pursuers, POOLED_OBS_DIM), dtype=np.float32)
+    _own_and_evader(pursuer_poses, evader_pose, config, centre, obs)
+    from_evader = xy - evader_pose[:, None, :2]
+    around = np.arctan2(from_evader[..., 1], from_evader[..., 0])
+    others = ~np.eye(n_pursuers, dtype=bool)[None]  # [1, i, j]: j is a teammate of i
+    dphi = around[:, None, :] - around[:, :, None]  # [B, i, j]
+    for first, k in ((12, 1.0), (14, 2.0)):
+        obs[..., first] = np.where(others, np.cos(k * dphi), 0.0).sum(axis=2)
+        obs[..., first + 1] = np.where(others, np.sin(k * dphi), 0.0).sum(axis=2)
+    distance = np.linalg.norm(from_evader, axis=-1)  # [B, N]
+    obs[..., 16] = (distance.sum(axis=1, keepdims=True) - distance) / (n_pursuers - 1) / far
+    centroid = (xy.sum(axis=1, keepdims=True) - xy) / (n_pursuers - 1)
+    forward, left = _in_body_frame(centroid - xy, yaw)
+    obs[..., 17], obs[..., 18] = forward / far, left / far
+    apart = np.linalg.norm(xy[:, :, None, :] - xy[:, None, :, :], axis=-1)
+    obs[..., 19] = np.where(others, apart, np.inf).min(axis=2) / far
+    obs[..., 20:23] = _incircle_distances(pursuer_poses, evader_pose, config, centre, radius)
+    return obs
+
+
+def pooled_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds ``[N, 23]`` of :func:`pooled_observation`: the harmonic sums in [-(N - 1), N - 1], distances in
+    [0, 1] (/ 2R) and eq. 13's as in :func:`encircle_observation_bounds`."""
+    low = -np.ones(POOLED_OBS_DIM, dtype=np.float32)
+    high = np.ones(POOLED_OBS_DIM, dtype=np.float32)
+    low[12:16], high[12:16] = -(n_pursuers - 1), n_pursuers - 1
+    low[[16, 19, 20, 21]] = 0.0
+    high[[20, 21, 22]] = 2.0
     return np.tile(low, (n_pursuers, 1)), np.tile(high, (n_pursuers, 1))
 
 
@@ -231,6 +330,8 @@ def observation_bounds(observation: str, n_pursuers: int) -> tuple[np.ndarray, n
         return standard_observation_bounds(n_pursuers)
     if kind == "body":
         return body_observation_bounds(n_pursuers)
+    if kind == "pooled":
+        return pooled_observation_bounds(n_pursuers)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")
 
 
@@ -250,4 +351,6 @@ def observe(
         return standard_observation(pursuer_poses, evader_pose, config)
     if kind == "body":
         return body_observation(pursuer_poses, evader_pose, config, circle)
+    if kind == "pooled":
+        return pooled_observation(pursuer_poses, evader_pose, config, circle)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")

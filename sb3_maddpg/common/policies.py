@@ -17,7 +17,7 @@ import numpy as np
 
 from pursuit_evasion.config import ArenaConfig
 from pursuit_evasion.geometry import wrap_angle
-from pursuit_evasion.observations import OBSERVATION_KINDS, observation_dim
+from pursuit_evasion.observations import N_INDEPENDENT_OBSERVATIONS, OBSERVATION_KINDS, observation_dim
 from pursuit_evasion.scripted import SCRIPTED_POLICIES, make_scripted_policy
 
 __all__ = [
@@ -53,7 +53,8 @@ class PursuerPolicy(Protocol):
 
 
 def infer_observation_kind(obs_dim: int, n_pursuers: int) -> str:
-    """``"paper"``, ``"standard"`` or ``"body"`` from a per-pursuer observation size (11, 3 + 3N or 25)."""
+    """The observation kind (:data:`OBSERVATION_KINDS`) from a per-pursuer observation size (``"paper"`` 11,
+    ``"standard"`` 3 + 3N, ``"body"`` 25, ``"pooled"`` 23)."""
     matches = [kind for kind in OBSERVATION_KINDS if observation_dim(kind, n_pursuers) == obs_dim]
     if len(matches) != 1:
         sizes = {kind: observation_dim(kind, n_pursuers) for kind in OBSERVATION_KINDS}
@@ -74,7 +75,7 @@ def decode_poses(observations: np.ndarray, config: ArenaConfig) -> tuple[np.ndar
     pursuers[..., :2] = obs[..., 0:2] * radius
     kind = infer_observation_kind(obs.shape[2], obs.shape[1])
     evader = np.empty((obs.shape[0], 3))
-    if kind == "body":  # headings as cos/sin, the evader's position in world coordinates
+    if kind in ("body", "pooled"):  # headings as cos/sin, the evader's position in world coordinates
         pursuers[..., 2] = np.arctan2(obs[..., 3], obs[..., 2])
         evader[:, :2] = obs[:, 0, 8:10] * radius
         evader[:, 2] = wrap_angle(pursuers[:, 0, 2] + np.arctan2(obs[:, 0, 7], obs[:, 0, 6]))
@@ -225,13 +226,14 @@ class ModelPursuerPolicy:
         """Deterministic actions ``[B, N]``; actor ``i`` sees only row ``i`` of the observations.
 
         A model whose pursuers share one actor (without an agent index) and read an N-independent observation
-        (``"body"``) drives any number of pursuers: that actor runs on every row.
+        (``"body"``, ``"pooled"``) drives any number of pursuers: that actor runs on every row.
         """
         if config.n_pursuers != self.n_pursuers:
             if not self.drives_any_number:
                 raise ValueError(
                     f"the model controls {self.n_pursuers} pursuers, the scenario has {config.n_pursuers} (only a "
-                    "shared actor without agent index on the 'body' observation drives another number)"
+                    "shared actor without agent index on an N-independent observation, 'body' or 'pooled', drives "
+                    "another number)"
                 )
             obs = np.asarray(observations, dtype=np.float32)
             if self.normalizer is not None:
@@ -246,7 +248,7 @@ class ModelPursuerPolicy:
         """Whether the model can drive a number of pursuers other than the one it was trained with."""
         actor = getattr(self.policy, "actor", None)
         shared = getattr(actor, "share_parameters", False) and not getattr(actor, "id_dim", 1)
-        return bool(shared) and self.observation == "body"
+        return bool(shared) and self.observation in N_INDEPENDENT_OBSERVATIONS
 
     def predict(
         self,

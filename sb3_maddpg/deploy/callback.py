@@ -42,7 +42,8 @@ class DeployCallback(BaseCallback):
         as ``callback_on_new_best`` of an ``EvalCallback`` it runs on every trigger instead.
     :param n_episodes: episodes per run.
     :param condition: scenario condition of the default fleet (ignored when ``fleet`` is given).
-    :param observation: the model's observation (``"paper"`` | ``"standard"`` | ``"body"``); ``None``: inferred.
+    :param observation: the model's observation (``"paper"`` | ``"standard"`` | ``"body"`` | ``"pooled"``);
+        ``None``: inferred.
     :param simulated: run on the simulated fleet of the config (``True``) or on the real robots and
         camera it names (``False``; they start wherever they are).
     :param seed: seed of the simulated starts and noise; run ``k`` uses ``seed + k``.

@@ -250,7 +250,7 @@ class _Arena(_Section):
 
 class _Scenario(_Section):
     condition: Literal[1, 2, 3] = 1
-    observation: Literal["paper", "standard", "body"] = "paper"
+    observation: Literal["paper", "standard", "body", "pooled"] = "paper"
     evader: Text = "voronoi"
     max_steps: Annotated[int, Strict(), Field(ge=1)] = 2500
 
@@ -413,7 +413,7 @@ class FleetConfig:
     :param arena_radius: radius of the physical arena, metres.
     :param arena_centre: arena centre in the tracking frame, metres.
     :param condition: Table 3 condition of the scenario (1, 2, 3): sets the evader's speed ratio.
-    :param observation: observation the policy reads, ``"paper"`` (eq. 13), ``"standard"`` or ``"body"``.
+    :param observation: observation the policy reads, ``"paper"`` (eq. 13), ``"standard"``, ``"body"`` or ``"pooled"``.
     :param evader_policy: scripted evader name (``pursuit_evasion.evaders``) for a scripted evader.
     :param max_steps: episode limit in simulator steps (real limit = max_steps x control period).
     :param camera: the overhead camera.

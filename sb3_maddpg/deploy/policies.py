@@ -21,8 +21,8 @@ SCRIPTED_POLICIES: tuple[str, ...] = ("pure_pursuit", "encircle")
 class DeployPolicy(Protocol):
     """Turn commands for every pursuer from one tick's observations and poses (simulation units).
 
-    ``observation`` names the observation function the policy reads (``"paper"`` | ``"standard"`` | ``"body"``),
-    or is ``None`` when the policy does not read observations.
+    ``observation`` names the observation function the policy reads (``"paper"`` | ``"standard"`` | ``"body"`` |
+    ``"pooled"``), or is ``None`` when the policy does not read observations.
     """
 
     observation: str | None
@@ -50,7 +50,8 @@ class ModelPolicy:
     """A trained policy: each actor runs alone on its own robot's observation.
 
     :param policy: an object with ``agent_action(agent_index, observation) -> action`` (``MADDPGPolicy``).
-    :param observation: the observation the model was trained on (``"paper"``, ``"standard"`` or ``"body"``).
+    :param observation: the observation the model was trained on (``"paper"``, ``"standard"``, ``"body"`` or
+        ``"pooled"``).
     """
 
     def __init__(self, policy: AgentActor, observation: str = "paper") -> None:
@@ -115,7 +116,8 @@ class ScriptedPolicy:
 
 
 def infer_observation(policy: Any, n_pursuers: int | None = None) -> str:
-    """Which observation (``"paper"`` | ``"standard"`` | ``"body"``) matches the policy's observation space."""
+    """Which observation kind (``"paper"`` | ``"standard"`` | ``"body"`` | ``"pooled"``) matches the policy's
+    observation space."""
     from sb3_maddpg.common.policies import infer_observation_kind
 
     space = getattr(policy, "observation_space", None)
