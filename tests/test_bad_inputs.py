@@ -497,16 +497,10 @@ def _config(**changes):
     return make_config(1, **changes)
 
 
-@pytest.mark.xfail(strict=True, reason="envs/pursuit_evasion (owned elsewhere): ArenaConfig does not check c")
 def test_api_arena_config_refuses_a_non_number_c():
     _api_error(lambda: _config(c="abc"), ("c", "'abc'"))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="envs/pursuit_evasion (owned elsewhere): reset(options=...) accepts starts already within capture "
-    "distance, which count as a capture at the first step; random starts refuse them",
-)
 def test_api_reset_refuses_a_start_within_capture_distance():
     from pursuit_evasion import PursuitEvasionEnv
 
@@ -515,11 +509,6 @@ def test_api_reset_refuses_a_start_within_capture_distance():
     _api_error(lambda: env.reset(seed=0, options=options), ("capture",))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="sb3_maddpg/maddpg (owned elsewhere): MADDPGPolicy.predict turns NaN observations into NaN actions; "
-    "ModelPursuerPolicy.predict refuses them",
-)
 def test_api_maddpg_policy_predict_refuses_nan():
     from sb3_maddpg.common.safe_loading import load_policy_without_unpickling
 

@@ -246,12 +246,6 @@ def test_a_model_with_class_valued_policy_kwargs_loads_safely(tmp_path):
     assert np.array_equal(safe.predict(obs)[0], full.predict(obs)[0])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="sb3_maddpg/deploy/policies.py ModelPolicy.load calls sb3_maddpg.maddpg.load_policy (unpickling); it "
-    "should call sb3_maddpg.common.safe_loading.load_policy_without_unpickling unless trusted (deploy is owned "
-    "elsewhere)",
-)
 def test_deploy_refuses_a_payload_model(tmp_path):
     from sb3_maddpg.deploy.policies import make_policy
 

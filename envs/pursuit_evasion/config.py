@@ -88,6 +88,8 @@ class ArenaConfig:
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
+        if self.c is not None and not (isinstance(self.c, int | float) and math.isfinite(self.c)):
+            raise ValueError(f"c must be a finite number or None (= alpha * e), got {self.c!r}")
 
     @classmethod
     def from_condition(cls, condition: int, **overrides: Any) -> ArenaConfig:

@@ -114,6 +114,13 @@ def validate_start(options: Mapping[str, Any], config: ArenaConfig) -> tuple[np.
                 f"options[{name!r}] has a position outside the arena (radius {radius.max():.3f} m > "
                 f"{config.arena_radius} m)"
             )
+    gaps = np.hypot(*(pursuers[:, :2] - evader[:2]).T)
+    if np.any(gaps <= config.capture_distance):
+        # It would count as a capture before the first step; random starts (sample_start) refuse it the same way.
+        raise ValueError(
+            f"options['pursuers'][{int(np.argmin(gaps))}] starts {gaps.min():.3f} m from the evader, within the "
+            f"capture distance {config.capture_distance} m; expected every pursuer farther than that"
+        )
     pursuers[:, 2] = wrap_angle(pursuers[:, 2])
     evader[2] = wrap_angle(evader[2])
     return pursuers, evader

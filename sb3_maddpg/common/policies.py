@@ -257,14 +257,9 @@ class ModelPursuerPolicy:
         episode_start: np.ndarray | None = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
-        """SB3's ``predict`` of the wrapped policy, after the observation normalisation.
-
-        :raises ValueError: for a NaN or infinite observation (an actor would turn it into NaN commands).
-        """
+        """SB3's ``predict`` of the wrapped policy (which refuses a NaN or infinite observation), after the
+        observation normalisation."""
         obs = np.asarray(observation, dtype=np.float32)
-        if not np.isfinite(obs).all():
-            where = tuple(int(i) for i in np.argwhere(~np.isfinite(obs))[0])
-            raise ValueError(f"observation {where} is {obs[where]}; {self.name} needs finite observations")
         if self.normalizer is not None:
             obs = self.normalizer(obs)
         return self.policy.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)

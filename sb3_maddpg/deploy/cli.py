@@ -60,6 +60,12 @@ def configure_parser(parser: argparse.ArgumentParser) -> argparse.ArgumentParser
     parser.add_argument("--log", help="episode log: a .npz file (one episode) or a directory")
     parser.add_argument("--seed", type=int, help="seed of the simulated fleet and starts (default: YAML)")
     parser.add_argument("--observation", choices=OBSERVATION_KINDS, help="the model's observation (default: inferred)")
+    parser.add_argument(
+        "--trust-model",
+        action="store_true",
+        help="read the model by full unpickling, which runs any code the file carries (only for files you trust; "
+        "by default models are read without unpickling, see docs/security.md)",
+    )
     parser.add_argument("--max-steps", type=int, help="tick limit per episode (default: the scenario's)")
     parser.add_argument("--realtime", action="store_true", help="--simulated at wall-clock speed")
     parser.add_argument("--yes", action="store_true", help="do not wait for Enter before each episode on the robots")
@@ -192,7 +198,7 @@ def run_deploy(args: argparse.Namespace) -> int:
             config = config.with_changes(seed=args.seed)
         if args.model is not None and not Path(args.model).is_file():
             raise FileNotFoundError(f"model {args.model!r} does not exist")
-        policy = make_policy(args.model, args.policy, args.observation)
+        policy = make_policy(args.model, args.policy, args.observation, trust_model=args.trust_model)
     except (FleetConfigError, FileNotFoundError, ValueError) as exc:
         print(f"deploy: {exc}", file=err)
         return EXIT_USAGE

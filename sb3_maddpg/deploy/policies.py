@@ -63,11 +63,18 @@ class ModelPolicy:
         self.observation: str | None = observation
 
     @classmethod
-    def load(cls, path: str | Path, observation: str | None = None, device: str = "cpu") -> ModelPolicy:
-        """Load only the policy from an SB3 zip (no replay buffer); infer the observation if ``None``."""
+    def load(
+        cls, path: str | Path, observation: str | None = None, device: str = "cpu", trust_model: bool = False
+    ) -> ModelPolicy:
+        """Load only the policy from an SB3 zip (no replay buffer); infer the observation if ``None``.
+
+        By default the zip is read without unpickling (:mod:`sb3_maddpg.common.safe_loading`): a file that needs
+        it is refused before any of its code runs. ``trust_model=True`` unpickles (only for files you trust).
+        """
+        from sb3_maddpg.common.safe_loading import load_policy_without_unpickling
         from sb3_maddpg.maddpg import load_policy
 
-        policy = load_policy(path, device=device)
+        policy = load_policy(path, device=device) if trust_model else load_policy_without_unpickling(path, device)
         return cls(policy, observation if observation is not None else infer_observation(policy))
 
     def actions(
@@ -130,10 +137,13 @@ def infer_observation(policy: Any, n_pursuers: int | None = None) -> str:
     return infer_observation_kind(int(shape[-1]), n)
 
 
-def make_policy(model: str | Path | None, scripted: str | None, observation: str | None = None) -> DeployPolicy:
-    """A :class:`ModelPolicy` from a zip or a :class:`ScriptedPolicy` by name (exactly one of them)."""
+def make_policy(
+    model: str | Path | None, scripted: str | None, observation: str | None = None, trust_model: bool = False
+) -> DeployPolicy:
+    """A :class:`ModelPolicy` from a zip (read without unpickling unless ``trust_model``) or a
+    :class:`ScriptedPolicy` by name (exactly one of them)."""
     if (model is None) == (scripted is None):
         raise ValueError(f"give exactly one of a model zip or a scripted policy ({list(SCRIPTED_POLICIES)})")
     if scripted is not None:
         return ScriptedPolicy(scripted)
-    return ModelPolicy.load(model, observation=observation)
+    return ModelPolicy.load(model, observation=observation, trust_model=trust_model)

@@ -274,6 +274,13 @@ class MultiAgentCritic(nn.Module):
         return x.reshape(copies, self.n_agents, -1)
 
 
+def _check_finite(observation: Any) -> None:
+    obs = np.asarray(observation, dtype=np.float32)
+    if not np.isfinite(obs).all():
+        where = tuple(int(i) for i in np.argwhere(~np.isfinite(obs))[0])
+        raise ValueError(f"observation {where} is {obs[where]}; the policy needs finite observations")
+
+
 class MADDPGPolicy(BasePolicy):
     """Policy class (actors, critics and their targets) for MADDPG (Lowe et al. 2017,
     https://arxiv.org/abs/1706.02275): decentralised actors, per-agent centralised critics.
@@ -443,6 +450,18 @@ class MADDPGPolicy(BasePolicy):
     def forward(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
         return self._predict(observation, deterministic=deterministic)
 
+    def predict(
+        self,
+        observation: np.ndarray | dict[str, np.ndarray],
+        state: tuple[np.ndarray, ...] | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
+        """SB3's ``predict``, refusing a NaN or infinite observation (an actor would turn it into NaN commands,
+        which a robot or the simulator would take as a turn)."""
+        _check_finite(observation)
+        return super().predict(observation, state=state, episode_start=episode_start, deterministic=deterministic)
+
     def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
         # The actors are deterministic: ``deterministic`` is ignored (exploration noise is added by the algorithm).
         assert isinstance(observation, th.Tensor)
@@ -465,6 +484,7 @@ class MADDPGPolicy(BasePolicy):
             raise ValueError(
                 f"agent observation must have shape ({self.obs_dim},) or (batch, {self.obs_dim}), got {obs.shape}"
             )
+        _check_finite(obs)
         single = obs.ndim == 1
         self.set_training_mode(False)
         with th.no_grad():
