@@ -31,8 +31,8 @@ from pursuit_evasion.core import sample_start
 from pursuit_evasion.dynamics import step_unicycle
 from pursuit_evasion.evaders import evader_context, make_evader
 from pursuit_evasion.scripted import make_scripted_policy
+from sb3_maddpg.common.policies import ScriptedPursuerPolicy
 from sb3_maddpg.deploy.fleet_config import default_fleet_config
-from sb3_maddpg.deploy.policies import ScriptedPolicy
 from sb3_maddpg.deploy.runner import run_simulated_episodes
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -81,7 +81,7 @@ def deploy_point(policy: str, latency: float | None, episodes: int, seed: int, c
             simulation=_replace(base.simulation, tracking_latency=latency),
             safety=_replace(base.safety, max_pose_age=latency + 0.05 + 0.25),
         )
-    results = run_simulated_episodes(config, ScriptedPolicy(policy), episodes, seed=seed, handle_signals=False)
+    results = run_simulated_episodes(config, ScriptedPursuerPolicy(policy), episodes, seed=seed, handle_signals=False)
     ticks = sum(r.steps for r in results)
     return {
         "captures": sum(r.captured for r in results),

@@ -46,13 +46,13 @@ def test_shipped_agent_captures_on_the_simulated_fleet(agent):
     """The deploy path end to end: policy only from the zip, each actor on its own robot's observation,
     a 2 m arena with the realistic preset's noise, latency, drops and slip."""
     from sb3_maddpg.deploy.fleet_config import default_fleet_config
-    from sb3_maddpg.deploy.policies import ModelPolicy
+    from sb3_maddpg.deploy.policies import make_policy
     from sb3_maddpg.deploy.runner import run_simulated_episodes
 
     table = json.loads((agent / "evaluation.json").read_text())
     if next(r for r in table if r["condition"] == 1)["capture_rate"] < 0.9:
         pytest.skip(f"{agent.name} does not capture reliably in simulation either (see its evaluation.md)")
-    policy = ModelPolicy.load(agent / "model.zip")
+    policy = make_policy(agent / "model.zip", None)
     config = default_fleet_config(condition=1, observation=policy.observation, preset="realistic", seed=1)
     results = run_simulated_episodes(config, policy, n_episodes=2, handle_signals=False)
     assert [r.status for r in results] == ["captured", "captured"]

@@ -38,11 +38,17 @@ SCRIPTED_POLICY_NAMES: tuple[str, ...] = tuple(sorted(SCRIPTED_POLICIES))
 
 @runtime_checkable
 class PursuerPolicy(Protocol):
-    """What evaluation and recording drive: ``name`` (for tables), ``observation`` (the observation kind the
-    policy reads, ``"encircle"`` | ``"standard"``, or ``None`` when it reads only poses) and :meth:`act`."""
+    """What evaluation, recording and the deploy loop drive: ``name`` (for tables), ``observation`` (the
+    observation kind the policy reads, :data:`~pursuit_evasion.observations.OBSERVATION_KINDS`, or ``None`` when it
+    reads only poses), :meth:`check_pursuer_count` and :meth:`act`."""
 
     name: str
     observation: str | None
+
+    def check_pursuer_count(self, n_pursuers: int) -> None:
+        """Raise ``ValueError`` if the policy cannot drive ``n_pursuers`` pursuers (checked before anything
+        moves)."""
+        ...
 
     def act(
         self, observations: np.ndarray, pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig
@@ -109,6 +115,9 @@ class ScriptedPursuerPolicy:
         self.name = name
         self._fn = make_scripted_policy(name)
         self.config = config if config is not None else ArenaConfig()
+
+    def check_pursuer_count(self, n_pursuers: int) -> None:
+        """A scripted controller drives any number of pursuers (the scenario requires N >= 3)."""
 
     def act(
         self, observations: np.ndarray, pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig
@@ -229,12 +238,7 @@ class ModelPursuerPolicy:
         (``"body"``, ``"pooled"``) drives any number of pursuers: that actor runs on every row.
         """
         if config.n_pursuers != self.n_pursuers:
-            if not self.drives_any_number:
-                raise ValueError(
-                    f"the model controls {self.n_pursuers} pursuers, the scenario has {config.n_pursuers} (only a "
-                    "shared actor without agent index on an N-independent observation, 'body' or 'pooled', drives "
-                    "another number)"
-                )
+            self.check_pursuer_count(config.n_pursuers)
             obs = np.asarray(observations, dtype=np.float32)
             if self.normalizer is not None:
                 obs = self.normalizer(obs)
@@ -242,6 +246,15 @@ class ModelPursuerPolicy:
             return np.asarray(rows, dtype=np.float64).reshape(obs.shape[0], obs.shape[1])
         actions, _ = self.predict(observations, deterministic=True)
         return np.asarray(actions, dtype=np.float64).reshape(observations.shape[0], self.n_pursuers)
+
+    def check_pursuer_count(self, n_pursuers: int) -> None:
+        """Raise ``ValueError`` unless the model was trained with ``n_pursuers`` or :attr:`drives_any_number`."""
+        if n_pursuers != self.n_pursuers and not self.drives_any_number:
+            raise ValueError(
+                f"the model controls {self.n_pursuers} pursuers, the scenario has {n_pursuers} (only a shared "
+                "actor without agent index on an N-independent observation, 'body' or 'pooled', drives another "
+                "number)"
+            )
 
     @property
     def drives_any_number(self) -> bool:

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EventCallback
 
+from sb3_maddpg.common.policies import ModelPursuerPolicy
 from sb3_maddpg.deploy.clock import MonotonicClock
 from sb3_maddpg.deploy.fleet_config import (
     FleetConfig,
@@ -28,7 +29,6 @@ from sb3_maddpg.deploy.fleet_config import (
     default_fleet_config,
     load_fleet_config,
 )
-from sb3_maddpg.deploy.policies import ModelPolicy, infer_observation
 from sb3_maddpg.deploy.runner import DeployRunner, EpisodeResult, run_simulated_episodes
 
 
@@ -85,7 +85,7 @@ class DeployCallback(BaseCallback):
 
     def _fleet_config(self) -> FleetConfig:
         policy = self.model.policy
-        observation = self.observation or infer_observation(policy)
+        observation = self.observation or ModelPursuerPolicy(policy).observation
         if self.fleet is not None:
             n_model = int(policy.observation_space.shape[0])
             if len(self.fleet.pursuers) != n_model:
@@ -104,7 +104,7 @@ class DeployCallback(BaseCallback):
     def run_deploy(self) -> list[EpisodeResult]:
         """Run the episodes now with the current policy, record the figures, and return the results."""
         config = self._fleet_config()
-        policy = ModelPolicy(self.model.policy, observation=config.observation)
+        policy = ModelPursuerPolicy(self.model.policy, name="training model")
         log_dir = None if self.log_dir is None else self.log_dir / f"deploy_{self.num_timesteps}"
         seed = self.seed + self.n_runs
         if self.simulated:
@@ -124,7 +124,7 @@ class DeployCallback(BaseCallback):
         self._record(results)
         return results
 
-    def _run_real(self, config: FleetConfig, policy: ModelPolicy, log_dir: Path | None) -> list[EpisodeResult]:
+    def _run_real(self, config: FleetConfig, policy: ModelPursuerPolicy, log_dir: Path | None) -> list[EpisodeResult]:
         source, backend = build_pose_source(config), build_backend(config)
         results = []
         with DeployRunner(config, policy, source, backend, clock=MonotonicClock()) as runner:

@@ -48,14 +48,14 @@ def add_deploy_subparser(subparsers: Any) -> argparse.ArgumentParser:
 
 def configure_parser(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
     """Add the deploy arguments to ``parser``."""
-    from sb3_maddpg.deploy.policies import SCRIPTED_POLICIES
+    from sb3_maddpg.deploy.policies import SCRIPTED_POLICY_NAMES
 
     parser.add_argument("model", nargs="?", help="SB3 zip of a trained MADDPG model (or use --policy)")
     parser.add_argument("--fleet", required=True, help="fleet YAML (see deploy/fleet.example.yaml)")
     parser.add_argument(
         "--simulated", action="store_true", help="use the simulated fleet of the YAML's `simulation` section"
     )
-    parser.add_argument("--policy", choices=SCRIPTED_POLICIES, help="a scripted pursuer policy instead of MODEL")
+    parser.add_argument("--policy", choices=SCRIPTED_POLICY_NAMES, help="a scripted pursuer policy instead of MODEL")
     parser.add_argument("--episodes", type=int, default=1, help="number of episodes (default 1)")
     parser.add_argument("--log", help="episode log: a .npz file (one episode) or a directory")
     parser.add_argument("--seed", type=int, help="seed of the simulated fleet and starts (default: YAML)")

@@ -37,11 +37,11 @@ from pursuit_evasion import observations as obs_mod
 from pursuit_evasion.core import sample_start
 from pursuit_evasion.dynamics import project_into_arena
 from pursuit_evasion.episode_log import make_episode_log, save_episode_log
+from sb3_maddpg.common.policies import PursuerPolicy
 from sb3_maddpg.deploy.clock import Clock, MonotonicClock, VirtualClock
 from sb3_maddpg.deploy.drive import integrate_treads, unicycle_to_treads
 from sb3_maddpg.deploy.fleet_config import FleetConfig, build_simulated_fleet
 from sb3_maddpg.deploy.interfaces import FleetBackend, FleetError, PoseFrame, PoseSource
-from sb3_maddpg.deploy.policies import DeployPolicy
 
 #: Kinds of :class:`SafetyEvent`.
 EVENT_KINDS: tuple[str, ...] = (
@@ -168,8 +168,9 @@ class DeployRunner:
             result = runner.run_episode(log_path="episode.npz")
 
     :param config: the fleet configuration (robots, arena, speeds, rate, safety thresholds).
-    :param policy: the pursuers' policy (:class:`~sb3_maddpg.deploy.policies.ModelPolicy` or
-        :class:`~sb3_maddpg.deploy.policies.ScriptedPolicy`).
+    :param policy: the pursuers' policy (a :class:`~sb3_maddpg.common.policies.PursuerPolicy`: a trained model
+        or a scripted controller); one that cannot drive the fleet's number of pursuers is refused here, before
+        anything connects or moves.
     :param pose_source: where poses come from (camera, or the simulated fleet).
     :param backend: the robots (Vector fleet, or the simulated fleet); must contain every driven robot.
     :param clock: time source (the wall clock by default; share a ``VirtualClock`` with a simulated fleet).
@@ -180,12 +181,13 @@ class DeployRunner:
     def __init__(
         self,
         config: FleetConfig,
-        policy: DeployPolicy,
+        policy: PursuerPolicy,
         pose_source: PoseSource,
         backend: FleetBackend,
         clock: Clock | None = None,
         handle_signals: bool = True,
     ) -> None:
+        policy.check_pursuer_count(len(config.pursuers))
         missing = [r.name for r in config.driven_robots if r.name not in backend.robot_names]
         if missing:
             raise ValueError(
@@ -504,7 +506,7 @@ class _Episode:
 
         obs = obs_mod.observe(r.observation_kind, pursuers[None], evader[None], r.arena)[0]
         t_policy = r.clock.now()
-        actions = np.asarray(r.policy.actions(obs, pursuers, evader, r.arena), dtype=np.float64)
+        actions = np.asarray(r.policy.act(obs[None], pursuers[None], evader[None], r.arena), dtype=np.float64)[0]
         row.update(obs=obs, policy_latency=r.clock.now() - t_policy)
         try:
             self.check_actions(actions)
@@ -688,7 +690,7 @@ def random_placement(config: FleetConfig, rng: np.random.Generator) -> dict[str,
 
 def run_simulated_episodes(
     config: FleetConfig,
-    policy: DeployPolicy,
+    policy: PursuerPolicy,
     n_episodes: int = 1,
     seed: int | None = None,
     log_dir: str | Path | None = None,

@@ -56,10 +56,14 @@ def make_config(**safety: float) -> FleetConfig:
 class CirclePolicy:
     """Every pursuer turns at full rate (circles in place)."""
 
+    name = "circle"
     observation = None
 
-    def actions(self, observations, pursuer_poses, evader_pose, config):
-        return np.ones(len(pursuer_poses))
+    def check_pursuer_count(self, n_pursuers):
+        pass
+
+    def act(self, observations, pursuer_poses, evader_pose, config):
+        return np.ones(pursuer_poses.shape[:2])
 
 
 def assert_commanded_every_period(fleet: SimulatedFleet, result, episode_end: float, budget: float) -> None:
@@ -196,11 +200,11 @@ def test_a_detector_that_becomes_slow_stops_the_fleet_within_the_budget():
     class SlowsDown(CirclePolicy):
         calls = 0
 
-        def actions(self, *args):
+        def act(self, *args):
             self.calls += 1
             if self.calls == 5:
                 detector.detection_time = 0.150  # e.g. the lights changed and the detector sees noise
-            return super().actions(*args)
+            return super().act(*args)
 
     with DeployRunner(config, SlowsDown(), source, fleet, clock=clock, handle_signals=False) as runner:
         result = runner.run_episode(max_steps=30)

@@ -16,6 +16,7 @@ import pytest
 
 from pursuit_evasion.episode_log import load_episode_log
 from pursuit_evasion.observations import encircle_observation
+from sb3_maddpg.common.policies import ScriptedPursuerPolicy as ScriptedPolicy
 from sb3_maddpg.deploy.clock import VirtualClock
 from sb3_maddpg.deploy.fleet_config import (
     FleetConfig,
@@ -25,7 +26,6 @@ from sb3_maddpg.deploy.fleet_config import (
     fleet_config_from_dict,
     load_fleet_config,
 )
-from sb3_maddpg.deploy.policies import ScriptedPolicy
 from sb3_maddpg.deploy.runner import (
     DeployInterrupted,
     DeployRunner,
@@ -48,6 +48,7 @@ def make_config(evader_mode: str = "tracked", safety: dict | None = None, **sim)
 class ConstantPolicy:
     """Fixed turns (default: circle in place); ``hook(tick)`` runs before each decision."""
 
+    name = "constant"
     observation = None
 
     def __init__(self, turns=(1.0, 1.0, 1.0), hook: Callable[[int], object] | None = None) -> None:
@@ -55,11 +56,14 @@ class ConstantPolicy:
         self.hook = hook
         self.calls = 0
 
-    def actions(self, observations, pursuer_poses, evader_pose, config):
+    def check_pursuer_count(self, n_pursuers):
+        pass
+
+    def act(self, observations, pursuer_poses, evader_pose, config):
         tick = self.calls
         self.calls += 1
         out = self.hook(tick) if self.hook is not None else None
-        return self.turns.copy() if out is None else np.asarray(out, dtype=float)
+        return (self.turns.copy() if out is None else np.asarray(out, dtype=float))[None]
 
 
 #: pursuers on a 1.2 m circle facing the centre, evader at the centre (tracking frame = arena frame)
@@ -455,3 +459,28 @@ def test_hardware_robots_are_tracked_and_stop():  # pragma: no cover - needs rob
         assert result.status in ("timeout", "captured"), result.events
     health = backend.health()
     assert all(not h.connected for h in health.values())
+
+
+@pytest.mark.parametrize("observation", ["standard", "pooled"])
+def test_a_model_for_another_number_of_pursuers_is_refused_before_anything_moves(tmp_path, observation):
+    """A 3-pursuer model with one actor per pursuer on a 4-robot fleet: refused when the runner is built (before
+    it connects); a shared actor on an N-independent observation drives the 4 robots."""
+    from pursuit_evasion import PursuitEvasionVecEnv
+    from sb3_maddpg import MADDPG
+    from sb3_maddpg.deploy.fleet_config import default_fleet_config
+    from sb3_maddpg.deploy.policies import make_policy
+    from sb3_maddpg.deploy.runner import run_simulated_episodes
+
+    env = PursuitEvasionVecEnv(n_envs=1, seed=0, observation=observation)
+    shared = observation == "pooled"
+    kwargs = {"net_arch": [8], "share_actor": shared, "append_agent_id": not shared}
+    MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs=kwargs, seed=0).save(tmp_path / "model.zip")
+    policy = make_policy(tmp_path / "model.zip", None)
+    config = default_fleet_config(4, observation=observation, preset="ideal")
+    fleet = build_simulated_fleet(config, clock=VirtualClock())
+    if not shared:
+        with pytest.raises(ValueError, match="the model controls 3 pursuers, the scenario has 4"):
+            DeployRunner(config, policy, fleet, fleet, clock=VirtualClock(), handle_signals=False)
+        return
+    results = run_simulated_episodes(config, policy, n_episodes=1, seed=0, max_steps=20, handle_signals=False)
+    assert results[0].steps > 0 and results[0].log["deploy_actions"].shape[1] == 4
