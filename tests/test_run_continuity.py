@@ -225,6 +225,23 @@ def test_restore_records_drops_the_discarded_stretch(tmp_path):
     assert not (tmp_path / "best.json").exists() and not (tmp_path / "best_model.zip").exists()
 
 
+def test_restore_records_drops_the_discarded_stretchs_tensorboard_events(tmp_path):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+    from torch.utils.tensorboard import SummaryWriter
+
+    (tmp_path / "checkpoints").mkdir()
+    folder = tmp_path / "tensorboard" / "MADDPG_1"
+    writer = SummaryWriter(str(folder))
+    for step in (100, 200, 300, 400):
+        writer.add_scalar("eval/capture_rate", step / 1000, step)
+    writer.close()
+    _restore_records(tmp_path, 200)
+    events = EventAccumulator(str(folder))
+    events.Reload()
+    assert [e.step for e in events.Scalars("eval/capture_rate")] == [100, 200]
+    assert not [p for p in folder.iterdir() if "tfevents" not in p.name]  # no partial file left beside it
+
+
 def test_time_based_checkpoints_come_without_a_step_count(tmp_path):
     run_dir = tmp_path / "run"
     args = ["train", str(_config(tmp_path)), "--run-dir", str(run_dir), "--n-timesteps", "200", "--eval-freq", "0"]

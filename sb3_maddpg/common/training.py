@@ -313,7 +313,8 @@ def _atomic(path: Path, write: Callable[[Path], None]) -> None:
 def remove_partial_files(run_dir: str | Path) -> list[Path]:
     """Delete the ``.partial-*`` files a killed write left in the run directory and ``checkpoints/``."""
     run_dir = Path(run_dir)
-    leftovers = [p for folder in (run_dir, run_dir / "checkpoints") for p in folder.glob(f"{PARTIAL_PREFIX}*")]
+    folders = [run_dir, run_dir / "checkpoints", *(run_dir / "tensorboard").glob("*")]
+    leftovers = [p for folder in folders for p in folder.glob(f"{PARTIAL_PREFIX}*")]
     for path in leftovers:
         path.unlink()
     return leftovers
@@ -590,6 +591,7 @@ def _restore_records(run_dir: Path, steps: int) -> None:
         match = _CHECKPOINT_FILE.match(path.name)
         if match is not None and int(match.group(1)) > steps:
             path.unlink()
+    _truncate_tensorboard(run_dir / "tensorboard", steps)
     summary = run_dir / "summary.csv"
     if summary.is_file():
         with open(summary, newline="") as file:
@@ -608,6 +610,31 @@ def _restore_records(run_dir: Path, steps: int) -> None:
         (run_dir / "best.json").unlink(missing_ok=True)
     else:
         _write_json(run_dir / "best.json", best)
+
+
+def _truncate_tensorboard(folder: Path, steps: int) -> None:
+    """Drop the tensorboard events of steps after ``steps`` from every event file under ``folder``, so that the
+    resumed session's curves do not overlap the discarded stretch's. A file is rewritten (atomically) only if it
+    has such events; a record a kill cut short ends the file's reading, as in tensorboard itself."""
+    from tensorboard.backend.event_processing.event_file_loader import RawEventFileLoader
+    from tensorboard.compat.proto.event_pb2 import Event
+    from tensorboard.summary.writer.record_writer import RecordWriter
+
+    for path in sorted(folder.rglob("events.out.tfevents.*")):
+        records = list(RawEventFileLoader(str(path)).Load())
+        kept = [record for record in records if Event.FromString(record).step <= steps]
+        if len(kept) == len(records):
+            continue
+
+        # not through _atomic: its partial name would keep "tfevents", and tensorboard reads any such file
+        tmp = path.with_name(f"{PARTIAL_PREFIX}tensorboard-rewrite")
+        with open(tmp, "wb") as file:
+            writer = RecordWriter(file)
+            for record in kept:
+                writer.write(record)
+        _fsync(tmp)
+        os.replace(tmp, path)
+        _fsync(path.parent)
 
 
 def _summary_steps(row: dict[str, str | None]) -> float:
