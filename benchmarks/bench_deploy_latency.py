@@ -31,7 +31,7 @@ from pursuit_evasion.core import sample_start
 from pursuit_evasion.dynamics import step_unicycle
 from pursuit_evasion.evaders import evader_context, make_evader
 from pursuit_evasion.scripted import make_scripted_policy
-from sb3_maddpg.common.policies import ScriptedPursuerPolicy
+from sb3_maddpg.application.policies import ScriptedPursuerPolicy
 from sb3_maddpg.deploy.fleet_config import default_fleet_config
 from sb3_maddpg.deploy.runner import run_simulated_episodes
 

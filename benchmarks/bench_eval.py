@@ -15,8 +15,8 @@ import time
 import numpy as np
 import torch
 
-from sb3_maddpg.common.evaluation import evaluate_policy_on_condition
-from sb3_maddpg.common.policies import ScriptedPursuerPolicy, load_pursuer_policy
+from sb3_maddpg.application.evaluation import evaluate_policy_on_condition
+from sb3_maddpg.application.policies import ScriptedPursuerPolicy, load_pursuer_policy
 
 
 def main() -> None:

@@ -65,7 +65,7 @@ def main() -> None:
     else:
         if args.config is None:
             parser.error("give a CONFIG to train, or --from-runs RUN_DIR ...")
-        from sb3_maddpg.common.training import TrainOptions, start_training
+        from sb3_maddpg.application.training import TrainOptions, start_training
 
         run_dirs = []
         for seed in args.seeds:

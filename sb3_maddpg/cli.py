@@ -3,6 +3,9 @@
 Exit status: 0 done; 1 a failure while running; 2 bad arguments or configuration (the message names the
 value and the accepted ones); 130 training interrupted (a checkpoint was written; continue with ``--resume``).
 See docs/cli.md for every command with example output.
+
+The commands import their modules (torch, SB3, the application) when they run, not at import time, so that
+``sb3-maddpg --help`` and a bad argument answer at once; no import here dodges a cycle.
 """
 
 from __future__ import annotations
@@ -98,7 +101,7 @@ def _add_train(subparsers: Any) -> None:
 
 
 def _add_model_arguments(parser: argparse.ArgumentParser, many: bool) -> None:
-    from sb3_maddpg.common.policies import SCRIPTED_POLICY_NAMES
+    from sb3_maddpg.application.policies import SCRIPTED_POLICY_NAMES
 
     help_model = "MADDPG zip, run directory (its best_model.zip) or a scripted policy name"
     parser.add_argument("model", nargs="*" if many else "?", help=help_model)
@@ -260,7 +263,7 @@ def _fail(command: str, message: str, status: int = EXIT_USAGE) -> int:
 
 
 def _policies(args: argparse.Namespace, config: Any = None) -> list[Any]:
-    from sb3_maddpg.common.policies import load_pursuer_policy
+    from sb3_maddpg.application.policies import load_pursuer_policy
     from sb3_maddpg.common.utils import resolve_device
 
     specs = [*args.model, *args.policy] if isinstance(args.model, list) else [args.model, *args.policy]
@@ -291,8 +294,8 @@ def _scenario_overrides(args: argparse.Namespace, policies: Sequence[Any]) -> di
 
 def run_train(args: argparse.Namespace) -> int:
     """``sb3-maddpg train``."""
-    from sb3_maddpg.common.run_config import load_run_config
-    from sb3_maddpg.common.training import (
+    from sb3_maddpg.application.run_config import load_run_config
+    from sb3_maddpg.application.training import (
         TrainOptions,
         default_eval_freq,
         default_save_freq,
@@ -367,8 +370,8 @@ def run_train(args: argparse.Namespace) -> int:
 def _run_train_seeds(args: argparse.Namespace) -> int:
     """``sb3-maddpg train CONFIG --seeds S1 S2 ...``: one ``train`` per seed (the config is validated first), then a
     summary and the command that aggregates them."""
-    from sb3_maddpg.common.run_config import load_run_config
-    from sb3_maddpg.common.training import new_run_dir
+    from sb3_maddpg.application.run_config import load_run_config
+    from sb3_maddpg.application.training import new_run_dir
 
     conflicts = [flag for flag, value in (("--resume", args.resume), ("--run-dir", args.run_dir)) if value]
     if conflicts:
@@ -401,7 +404,7 @@ def _run_train_seeds(args: argparse.Namespace) -> int:
 
 def run_evaluate(args: argparse.Namespace) -> int:
     """``sb3-maddpg evaluate``."""
-    from sb3_maddpg.common.evaluation import evaluate_conditions, results_json, results_markdown
+    from sb3_maddpg.application.evaluation import evaluate_conditions, results_json, results_markdown
 
     policies = _policies(args)
     if args.aggregate and len(policies) < 2:
@@ -439,8 +442,8 @@ def _with_aggregate(rows: Sequence[Any], table: str) -> tuple[str, str]:
     import json
     from dataclasses import asdict
 
-    from sb3_maddpg.common.aggregate import aggregate_markdown, aggregate_seeds
-    from sb3_maddpg.common.evaluation import results_json
+    from sb3_maddpg.application.aggregate import aggregate_markdown, aggregate_seeds
+    from sb3_maddpg.application.evaluation import results_json
 
     aggregates = aggregate_seeds(rows)
     table += (
@@ -456,7 +459,7 @@ def run_sweep(args: argparse.Namespace) -> int:
     import shlex
 
     from sb3_maddpg import zoo
-    from sb3_maddpg.common.run_config import load_yaml, select_entry
+    from sb3_maddpg.application.run_config import load_yaml, select_entry
 
     env_id, _ = select_entry(load_yaml(args.config), args.env_id, args.config)
     zoo_args = ["train", "--algo", "maddpg", "--env", env_id, "-conf", args.config, "-f", args.log_folder]
@@ -476,8 +479,8 @@ def run_record(args: argparse.Namespace) -> int:
     """``sb3-maddpg record``."""
     from pursuit_evasion import make_config
     from pursuit_evasion.episode_log import list_episode_logs, load_episode_log, save_episode_log
-    from sb3_maddpg.common.evaluation import default_reward, run_episodes
-    from sb3_maddpg.common.recording import save_trajectory_png, write_episode_media
+    from sb3_maddpg.application.evaluation import default_reward, run_episodes
+    from sb3_maddpg.application.recording import save_trajectory_png, write_episode_media
 
     out = Path(args.out)
     if args.from_log:
@@ -533,7 +536,7 @@ def _load_log(load: Callable[[Path], dict], path: Path) -> dict:
 
 def run_plot(args: argparse.Namespace) -> int:
     """``sb3-maddpg plot``."""
-    from sb3_maddpg.common.plotting import plot_training_curves
+    from sb3_maddpg.application.plotting import plot_training_curves
 
     path = plot_training_curves(args.run_dir, args.out, args.window, args.capture_window)
     print(f"wrote {path}")
@@ -543,7 +546,7 @@ def run_plot(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``sb3-maddpg``; returns the exit status."""
     from pursuit_evasion.episode_log import EpisodeLogError
-    from sb3_maddpg.common.run_config import ConfigError
+    from sb3_maddpg.application.run_config import ConfigError
 
     parser = build_parser()
     args = parser.parse_args(argv)

@@ -275,7 +275,7 @@ def best_entry(base_entry: Mapping[str, Any], sampled_entry: Mapping[str, Any]) 
 def _merge_policy_kwargs(base: Any, sampled: str) -> str:
     """The base ``policy_kwargs`` with the sampled keys replacing its own, as one expression string: written out
     flat when every base value is a plain literal, else as ``dict(BASE, **SAMPLED)`` (e.g. an ``nn.Tanh`` class)."""
-    from sb3_maddpg.common.run_config import eval_expression
+    from sb3_maddpg.application.run_config import eval_expression
 
     base_kwargs = eval_expression(base, "policy_kwargs") if isinstance(base, str) else dict(base)
     merged = {**base_kwargs, **eval_expression(sampled, "sampled policy_kwargs")}
@@ -310,7 +310,7 @@ def sample_maddpg_params(trial: Any, n_actions: int, n_envs: int, additional_arg
     :param n_envs: number of arenas (unused: ``train_freq`` counts vectorised steps, see the replay ratio above).
     :param additional_args: the zoo's extra arguments (HER options; unused by MADDPG).
     """
-    from sb3_maddpg.common.run_config import build_action_noise, eval_expression
+    from sb3_maddpg.application.run_config import build_action_noise, eval_expression
 
     entry = suggest_entry(trial, SWEEP_OPTIONS.search_space)
     kwargs = {key: value for key, value in entry.items() if key not in ("noise_type", "noise_std")}

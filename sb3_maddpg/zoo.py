@@ -68,8 +68,8 @@ def _with_defaults(command: str, args: list[str]) -> list[str]:
 
 def validate_zoo_arguments(args: Sequence[str]) -> None:
     """For ``train --algo maddpg -conf FILE --env ID``: validate that entry as the zoo will read it (zoo wrapper
-    keys allowed); raises :class:`~sb3_maddpg.common.run_config.ConfigError`."""
-    from sb3_maddpg.common.run_config import load_yaml, select_entry, validate_entry
+    keys allowed); raises :class:`~sb3_maddpg.application.run_config.ConfigError`."""
+    from sb3_maddpg.application.run_config import load_yaml, select_entry, validate_entry
 
     parser = argparse.ArgumentParser(add_help=False)
     parser.add_argument("--algo", default="ppo")
@@ -138,7 +138,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ImportError:
         print("sb3_maddpg.zoo needs rl_zoo3: pip install 'sb3-maddpg[zoo]'", file=sys.stderr)
         return 2
-    from sb3_maddpg.common.run_config import ConfigError
+    from sb3_maddpg.application.run_config import ConfigError
     from sb3_maddpg.sweeps import SweepError
 
     register_maddpg()

@@ -453,9 +453,9 @@ API_CASE_COUNT = 19
 
 
 def test_api_values(tmp_path):
-    from sb3_maddpg.common.policies import ModelPursuerPolicy, ScriptedPursuerPolicy, load_pursuer_policy
-    from sb3_maddpg.common.run_config import load_run_config
-    from sb3_maddpg.common.training import TrainOptions, resume_training, start_training
+    from sb3_maddpg.application.policies import ModelPursuerPolicy, ScriptedPursuerPolicy, load_pursuer_policy
+    from sb3_maddpg.application.run_config import load_run_config
+    from sb3_maddpg.application.training import TrainOptions, resume_training, start_training
     from sb3_maddpg.common.utils import resolve_device
 
     config = tmp_path / "c.yml"
@@ -510,7 +510,7 @@ def test_api_reset_refuses_a_start_within_capture_distance():
 
 
 def test_api_maddpg_policy_predict_refuses_nan():
-    from sb3_maddpg.common.safe_loading import load_policy_without_unpickling
+    from sb3_maddpg.application.safe_loading import load_policy_without_unpickling
 
     policy = load_policy_without_unpickling(MODEL)
     _api_error(lambda: policy.predict(np.full((3, 12), np.nan, dtype=np.float32)), ("nan",))

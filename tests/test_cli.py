@@ -108,7 +108,7 @@ def test_dry_run_prints_the_resolved_config(tmp_path, capsys):
 def test_killed_run_resumes_from_its_checkpoint(tmp_path):
     """SIGTERM writes a checkpoint (model + replay buffer); --resume continues it without losing a transition."""
     from sb3_maddpg import MADDPG
-    from sb3_maddpg.common.training import latest_checkpoint
+    from sb3_maddpg.application.training import latest_checkpoint
 
     run_dir = tmp_path / "run"
     command = [sys.executable, "-m", "sb3_maddpg", "train", str(_config(tmp_path, n_timesteps=100_000))]

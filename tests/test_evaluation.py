@@ -11,7 +11,7 @@ import pytest
 from pursuit_evasion import PursuitEvasionEnv, PursuitEvasionVecEnv, make_config
 from pursuit_evasion.core import sample_start
 from pursuit_evasion.observations import observe
-from sb3_maddpg.common.evaluation import (
+from sb3_maddpg.application.evaluation import (
     EpisodeOutcomes,
     episode_rng,
     evaluate_conditions,
@@ -23,7 +23,7 @@ from sb3_maddpg.common.evaluation import (
     summarize,
     wilson_interval,
 )
-from sb3_maddpg.common.policies import (
+from sb3_maddpg.application.policies import (
     ModelPursuerPolicy,
     ScriptedPursuerPolicy,
     decode_poses,

@@ -16,10 +16,10 @@ from pursuit_evasion.episode_log import (
     make_episode_log,
     save_episode_log,
 )
-from sb3_maddpg.common.evaluation import run_episodes
-from sb3_maddpg.common.plotting import load_scalars, plot_training_curves, rolling_mean
-from sb3_maddpg.common.policies import ScriptedPursuerPolicy
-from sb3_maddpg.common.recording import (
+from sb3_maddpg.application.evaluation import run_episodes
+from sb3_maddpg.application.plotting import load_scalars, plot_training_curves, rolling_mean
+from sb3_maddpg.application.policies import ScriptedPursuerPolicy
+from sb3_maddpg.application.recording import (
     frame_indices,
     render_frames,
     save_trajectory_png,

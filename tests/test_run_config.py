@@ -12,7 +12,7 @@ from stable_baselines3.common.noise import OrnsteinUhlenbeckActionNoise
 from stable_baselines3.common.utils import ConstantSchedule, LinearSchedule
 
 from pursuit_evasion.registration import SCENARIO_ENV_IDS, registered_kwargs, scenario_env_id
-from sb3_maddpg.common.run_config import (
+from sb3_maddpg.application.run_config import (
     ConfigError,
     accepted_keys,
     algorithm_keys,
@@ -63,7 +63,7 @@ def test_shipped_configs_validate_and_hold_table_1():
 
 def test_entry_builds_the_papers_noise_and_schedules():
     from sb3_maddpg import MADDPG
-    from sb3_maddpg.common.training import make_train_env
+    from sb3_maddpg.application.training import make_train_env
 
     run_config = load_run_config(MADDPG_YML, "PursuitEvasion-Encircle-C3-v0", {"buffer_size": 1000})
     env = make_train_env(run_config, seed=0)
@@ -217,8 +217,8 @@ def test_overrides_are_validated_too(tmp_path):
 
 def test_warmup_policy_names_become_scripted_controllers_in_the_training_layer(tmp_path):
     from sb3_maddpg import MADDPG
-    from sb3_maddpg.common.policies import ScriptedPursuerPolicy
-    from sb3_maddpg.common.training import attach_warmup_policy, make_train_env
+    from sb3_maddpg.application.policies import ScriptedPursuerPolicy
+    from sb3_maddpg.application.training import attach_warmup_policy, make_train_env
 
     path = tmp_path / "c.yml"
     entry = {**BASE, "warmup_policy": "encircle", "learning_starts": 30, "buffer_size": 100}
@@ -236,8 +236,8 @@ def test_warmup_policy_names_become_scripted_controllers_in_the_training_layer(t
 
 def test_evaluation_scenario_uses_the_protocol_limit_and_full_strength_evader(tmp_path):
     from pursuit_evasion.config import make_config
-    from sb3_maddpg.common.run_config import load_run_config
-    from sb3_maddpg.common.training import eval_scenario
+    from sb3_maddpg.application.run_config import load_run_config
+    from sb3_maddpg.application.training import eval_scenario
 
     path = tmp_path / "short.yml"
     path.write_text(

@@ -18,15 +18,15 @@ import pytest
 import torch as th
 import yaml
 
-from sb3_maddpg.cli import main
-from sb3_maddpg.common.safe_loading import load_policy_without_unpickling
-from sb3_maddpg.common.training import (
+from sb3_maddpg.application.safe_loading import load_policy_without_unpickling
+from sb3_maddpg.application.training import (
     KEPT_COMPLETE_CHECKPOINTS,
     SUMMARY_FIELDS,
     _restore_records,
     list_checkpoints,
     save_checkpoint,
 )
+from sb3_maddpg.cli import main
 
 ENV_ID = "PursuitEvasion-Encircle-C1-v0"
 TINY = {
@@ -51,7 +51,7 @@ TRAIN_FLAGS += ["--seed", "5", "--no-progress-bar"]
 KILL_DRIVER = r"""
 import os, re, signal, sys
 from stable_baselines3.common.callbacks import BaseCallback
-import sb3_maddpg.common.training as training
+import sb3_maddpg.application.training as training
 from sb3_maddpg.cli import main
 
 kind, _, target = sys.argv[1].partition(":")

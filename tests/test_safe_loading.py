@@ -15,15 +15,15 @@ import pytest
 import torch as th
 import yaml
 
-from sb3_maddpg.cli import main
-from sb3_maddpg.common.policies import ModelPursuerPolicy, ObservationNormalizer, load_pursuer_policy
-from sb3_maddpg.common.safe_expressions import ExpressionError, parse_expression
-from sb3_maddpg.common.safe_loading import (
+from sb3_maddpg.application.policies import ModelPursuerPolicy, ObservationNormalizer, load_pursuer_policy
+from sb3_maddpg.application.safe_expressions import ExpressionError, parse_expression
+from sb3_maddpg.application.safe_loading import (
     ModelFileError,
     UntrustedModelError,
     load_policy_without_unpickling,
     load_vecnormalize_without_unpickling,
 )
+from sb3_maddpg.cli import main
 from sb3_maddpg.maddpg import load_policy
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -11,8 +11,8 @@ import pytest
 import yaml
 from scipy.stats import trim_mean
 
+from sb3_maddpg.application.aggregate import bootstrap_iqm_interval, interquartile_mean
 from sb3_maddpg.cli import main
-from sb3_maddpg.common.aggregate import bootstrap_iqm_interval, interquartile_mean
 
 ENV_ID = "PursuitEvasion-Encircle-C1-v0"
 TINY = {

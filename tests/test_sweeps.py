@@ -109,7 +109,7 @@ def test_sampler_is_registered_and_its_params_replay_as_yaml():
     import rl_zoo3.hyperparams_opt
     import rl_zoo3.train
 
-    from sb3_maddpg.common.run_config import validate_entry
+    from sb3_maddpg.application.run_config import validate_entry
     from sb3_maddpg.zoo import register_maddpg
 
     register_maddpg()

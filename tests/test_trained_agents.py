@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from sb3_maddpg import MADDPG
-from sb3_maddpg.common.evaluation import evaluate_policy_on_condition
-from sb3_maddpg.common.policies import load_pursuer_policy
+from sb3_maddpg.application.evaluation import evaluate_policy_on_condition
+from sb3_maddpg.application.policies import load_pursuer_policy
 from sb3_maddpg.maddpg import load_policy
 
 AGENTS = Path(__file__).resolve().parents[1] / "trained_agents"

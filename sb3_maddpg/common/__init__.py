@@ -1,4 +1,4 @@
-"""Shared pieces. For the algorithm: replay buffers (``buffers``), exploration noise (``noise``), stacked torch
-layers (``torch_layers``), space helpers (``utils``) and tiny convention-following test environments (``envs``).
-For the pursuit-evasion application (issue 15 moves it into its own package): run configs (``run_config``),
-training runs (``training``), evaluation, recording, plotting and the pursuer policies (``policies``)."""
+"""What an algorithm shares, below :mod:`sb3_maddpg.maddpg`: replay buffers (``buffers``), exploration noise
+(``noise``), stacked torch layers (``torch_layers``), space and device helpers (``utils``) and tiny
+convention-following environments the algorithm's tests learn on (``envs``). Nothing here knows the
+pursuit-evasion application (:mod:`sb3_maddpg.application`) or imports the algorithm."""

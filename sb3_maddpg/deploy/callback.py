@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EventCallback
 
-from sb3_maddpg.common.policies import ModelPursuerPolicy
+from sb3_maddpg.application.policies import ModelPursuerPolicy
 from sb3_maddpg.deploy.clock import MonotonicClock
 from sb3_maddpg.deploy.fleet_config import (
     FleetConfig,

@@ -519,7 +519,7 @@ def tag_budget(config: FleetConfig) -> TagBudget | None:
     installed, else from ``camera.model``; ``None`` when neither is available."""
     cam = config.camera
     if cam.calibration is not None and Path(cam.calibration).is_file():
-        from sb3_maddpg.deploy.calibration import FloorCalibration
+        from sb3_maddpg.deploy.calibration import FloorCalibration  # here: it needs OpenCV, an optional extra
 
         try:
             calibration = FloorCalibration.load(cam.calibration)

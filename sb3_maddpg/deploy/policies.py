@@ -1,5 +1,5 @@
 """What the deploy runner drives robots with: the same pursuer policies the evaluation runs
-(:mod:`sb3_maddpg.common.policies`), a trained MADDPG model or a scripted controller.
+(:mod:`sb3_maddpg.application.policies`), a trained MADDPG model or a scripted controller.
 
 A trained policy is decentralised: actor ``i`` sees only robot ``i``'s observation (paper 3.6), computed from the
 tracked poses by the simulator's own function; the model's ``VecNormalize`` statistics, if they lie beside the
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from sb3_maddpg.common.policies import (
+from sb3_maddpg.application.policies import (
     SCRIPTED_POLICY_NAMES,
     ModelPursuerPolicy,
     PursuerPolicy,

@@ -37,7 +37,7 @@ from pursuit_evasion import observations as obs_mod
 from pursuit_evasion.core import sample_start
 from pursuit_evasion.dynamics import project_into_arena
 from pursuit_evasion.episode_log import make_episode_log, save_episode_log
-from sb3_maddpg.common.policies import PursuerPolicy
+from sb3_maddpg.application.policies import PursuerPolicy
 from sb3_maddpg.deploy.clock import Clock, MonotonicClock, VirtualClock
 from sb3_maddpg.deploy.drive import integrate_treads, unicycle_to_treads
 from sb3_maddpg.deploy.fleet_config import FleetConfig, build_simulated_fleet
@@ -168,7 +168,7 @@ class DeployRunner:
             result = runner.run_episode(log_path="episode.npz")
 
     :param config: the fleet configuration (robots, arena, speeds, rate, safety thresholds).
-    :param policy: the pursuers' policy (a :class:`~sb3_maddpg.common.policies.PursuerPolicy`: a trained model
+    :param policy: the pursuers' policy (a :class:`~sb3_maddpg.application.policies.PursuerPolicy`: a trained model
         or a scripted controller); one that cannot drive the fleet's number of pursuers is refused here, before
         anything connects or moves.
     :param pose_source: where poses come from (camera, or the simulated fleet).

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sb3_maddpg.deploy.camera_model import project_points, tag_corners_world
+
 #: Smallest tag, in pixels across its black square, that the detector finds reliably.
 MIN_TAG_PIXELS = 22.0
 #: Points on the arena's edge where the tag size is evaluated with a calibration.
@@ -108,8 +110,6 @@ def calibrated_tag_pixels(
     :param tag_size: edge of the tags' black square, metres.
     :param tag_height: height of the tags above the floor, metres.
     """
-    from sb3_maddpg.deploy.camera_model import project_points, tag_corners_world
-
     intrinsics, extrinsics = calibration.intrinsics, calibration.extrinsics  # type: ignore[attr-defined]
     width, height = intrinsics.image_size
     smallest, in_view = math.inf, True

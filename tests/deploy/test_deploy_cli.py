@@ -64,7 +64,7 @@ def test_scripted_policy_on_the_simulated_fleet(tmp_path, capsys):
     assert log["evader_pose"].shape == (len(log["pursuer_poses"]), 3)
     assert list(log["deploy_pursuer_names"]) == ["pursuer0", "pursuer1", "pursuer2"]
     # the episode replay (the simulator's own drawing code) draws a deploy log
-    from sb3_maddpg.common.recording import save_trajectory_png
+    from sb3_maddpg.application.recording import save_trajectory_png
 
     png = save_trajectory_png([log], tmp_path / "replay.png", n_snapshots=2)
     assert png.stat().st_size > 10_000

@@ -16,7 +16,7 @@ import pytest
 
 from pursuit_evasion.episode_log import load_episode_log
 from pursuit_evasion.observations import encircle_observation
-from sb3_maddpg.common.policies import ScriptedPursuerPolicy as ScriptedPolicy
+from sb3_maddpg.application.policies import ScriptedPursuerPolicy as ScriptedPolicy
 from sb3_maddpg.deploy.clock import VirtualClock
 from sb3_maddpg.deploy.fleet_config import (
     FleetConfig,

@@ -32,6 +32,9 @@ from typing import Any
 
 import numpy as np
 
+from sb3_maddpg.application.safe_expressions import ACTIVATION_NAMES, OPTIMIZER_NAMES, resolve_name
+from sb3_maddpg.maddpg import MADDPG_FORMAT_VERSION, MADDPGPolicy
+
 __all__ = [
     "TRUST_MODEL_HINT",
     "VECNORMALIZE_GLOBALS",
@@ -144,8 +147,6 @@ def _pickled_global(serialized: str) -> tuple[str, str] | None:
 def _policy_class(entry: Any, path: Path) -> type:
     import importlib
 
-    from sb3_maddpg.maddpg import MADDPGPolicy
-
     if not isinstance(entry, dict) or not isinstance(entry.get(":serialized:"), str):
         raise ModelFileError(f"{path}: 'data' has no policy_class entry; not an SB3 model")
     found = _pickled_global(entry[":serialized:"])
@@ -204,8 +205,7 @@ _CLASS_REPR = re.compile(r"^<class '([\w.]+)'>$")
 
 def _kwarg_value(value: Any, key: str, path: Path) -> Any:
     """A ``policy_kwargs`` value from the JSON: a JSON value, or the ``str`` SB3 wrote for a class (an activation
-    or an optimiser of the allow-list of :mod:`sb3_maddpg.common.safe_expressions`)."""
-    from sb3_maddpg.common.safe_expressions import ACTIVATION_NAMES, OPTIMIZER_NAMES, resolve_name
+    or an optimiser of the allow-list of :mod:`sb3_maddpg.application.safe_expressions`)."""
 
     if not isinstance(value, str):
         return value
@@ -251,8 +251,6 @@ def load_policy_without_unpickling(path: str | Path, device: str = "cpu") -> Any
     """
     import torch as th
     from stable_baselines3.common.utils import ConstantSchedule
-
-    from sb3_maddpg.maddpg import MADDPG_FORMAT_VERSION
 
     path = Path(path)
     data = read_model_data(path)

@@ -1,6 +1,6 @@
 """Checks of a config entry that need the classes it names or the machine it runs on.
 
-:func:`sb3_maddpg.common.run_config.validate_entry` calls these after its key, type and range checks, so that a
+:func:`sb3_maddpg.application.run_config.validate_entry` calls these after its key, type and range checks, so that a
 bad entry fails at validation (``--dry-run`` included) with a one-line :class:`ConfigError`, not with a traceback
 from inside torch, numpy or a callback once training starts:
 
@@ -19,6 +19,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from sb3_maddpg.common.utils import available_memory_bytes, format_bytes
+from sb3_maddpg.maddpg import MADDPGPolicy
 
 __all__ = [
     "ARENA_BYTES_PER_VALUE",
@@ -37,8 +38,11 @@ ARENA_BYTES_PER_VALUE = 256
 _BUFFER_ARGUMENTS = ("buffer_size", "observation_space", "action_space", "device", "n_envs", "optimize_memory_usage")
 
 
+class ConfigError(ValueError):
+    """A bad hyper-parameter file: the message names the entry, the key and the accepted values."""
+
+
 def _config_error(message: str) -> Exception:
-    from sb3_maddpg.common.run_config import ConfigError
 
     return ConfigError(message)
 
@@ -142,8 +146,6 @@ def check_policy_builds(kwargs: Mapping[str, Any], n_agents: int, obs_dim: int, 
     import torch as th
     from gymnasium import spaces
     from stable_baselines3.common.utils import ConstantSchedule
-
-    from sb3_maddpg.maddpg import MADDPGPolicy
 
     observation_space = spaces.Box(-1.0, 1.0, (n_agents, obs_dim), np.float32)
     action_space = spaces.Box(-1.0, 1.0, (n_agents,), np.float32)

@@ -28,7 +28,7 @@ from pursuit_evasion.config import CONDITIONS, REWARD_KINDS, ArenaConfig, make_c
 from pursuit_evasion.core import PursuitEvasionSimulator
 from pursuit_evasion.episode_log import make_episode_log, save_episode_log
 from pursuit_evasion.evaders import EVADERS
-from sb3_maddpg.common.policies import PursuerPolicy
+from sb3_maddpg.application.policies import PursuerPolicy
 
 __all__ = [
     "NEAR_WALL_M",
@@ -203,7 +203,7 @@ def run_episodes(
 ) -> EpisodeOutcomes:
     """Run ``n_episodes`` episodes of ``policy`` in ``config``, at most ``max_batch`` arenas at a time.
 
-    :param policy: the pursuers' policy (see :mod:`sb3_maddpg.common.policies`).
+    :param policy: the pursuers' policy (see :mod:`sb3_maddpg.application.policies`).
     :param config: the scenario (its ``evader_training_scale`` is used as given).
     :param reward: ``"encircle"`` or ``"standard"``: the reward of the returns, and the observation the policy
         gets unless the policy names its own (``policy.observation``, e.g. a model's, inferred from its size).

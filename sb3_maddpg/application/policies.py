@@ -19,6 +19,9 @@ from pursuit_evasion.config import ArenaConfig
 from pursuit_evasion.geometry import wrap_angle
 from pursuit_evasion.observations import N_INDEPENDENT_OBSERVATIONS, OBSERVATION_KINDS, observation_dim
 from pursuit_evasion.scripted import SCRIPTED_POLICIES, make_scripted_policy
+from sb3_maddpg.application.safe_loading import load_policy_without_unpickling, load_vecnormalize_without_unpickling
+from sb3_maddpg.common.utils import resolve_device
+from sb3_maddpg.maddpg import load_policy
 
 __all__ = [
     "SCRIPTED_POLICY_NAMES",
@@ -170,9 +173,8 @@ class ObservationNormalizer:
 
         :param path: the pickle.
         :param trust_model: unpickle it fully (runs any code it carries); by default an unpickler restricted to
-            ``VecNormalize``'s own classes reads it (:mod:`sb3_maddpg.common.safe_loading`).
+            ``VecNormalize``'s own classes reads it (:mod:`sb3_maddpg.application.safe_loading`).
         """
-        from sb3_maddpg.common.safe_loading import load_vecnormalize_without_unpickling
 
         if trust_model:
             with open(path, "rb") as file:
@@ -215,12 +217,9 @@ class ModelPursuerPolicy:
         :param device: torch device of the networks.
         :param name: label in result tables (default: from the path).
         :param trust_model: read the files by full unpickling (runs any code they carry); by default they are read
-            without unpickling (:mod:`sb3_maddpg.common.safe_loading`), and a file that needs it is refused with
-            :class:`~sb3_maddpg.common.safe_loading.UntrustedModelError`.
+            without unpickling (:mod:`sb3_maddpg.application.safe_loading`), and a file that needs it is refused with
+            :class:`~sb3_maddpg.application.safe_loading.UntrustedModelError`.
         """
-        from sb3_maddpg.common.safe_loading import load_policy_without_unpickling
-        from sb3_maddpg.common.utils import resolve_device
-        from sb3_maddpg.maddpg import load_policy
 
         device = str(resolve_device(device))
         path = Path(path)

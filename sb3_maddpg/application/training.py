@@ -12,7 +12,7 @@ Run directory (``runs/<name>-<timestamp>/`` by default)::
     final_model.zip       the model at the end (a last checkpoint with the replay buffer is written too)
     summary.csv           one row per periodic evaluation
 
-Periodic evaluations follow the paper's protocol (:mod:`sb3_maddpg.common.evaluation`): the training scenario
+Periodic evaluations follow the paper's protocol (:mod:`sb3_maddpg.application.evaluation`): the training scenario
 with the full-strength evader, deterministic actions, the same starts every time. ``--resume RUN_DIR`` loads the
 latest checkpoint (model and replay buffer) and continues to ``n_timesteps`` with ``reset_num_timesteps=False``;
 SIGINT and SIGTERM write a checkpoint before exiting.
@@ -46,9 +46,11 @@ from typing import Any
 
 import numpy as np
 
+import sb3_maddpg
 from pursuit_evasion.config import ArenaConfig, make_config
-from sb3_maddpg.common.evaluation import ConditionResult, run_episodes, summarize
-from sb3_maddpg.common.run_config import (
+from sb3_maddpg.application.evaluation import ConditionResult, run_episodes, summarize
+from sb3_maddpg.application.policies import ModelPursuerPolicy, ObservationNormalizer, ScriptedPursuerPolicy
+from sb3_maddpg.application.run_config import (
     ConfigError,
     RunConfig,
     build_callbacks,
@@ -57,6 +59,7 @@ from sb3_maddpg.common.run_config import (
     normalize_kwargs,
 )
 from sb3_maddpg.common.utils import resolve_device
+from sb3_maddpg.maddpg import MADDPG
 
 __all__ = [
     "SUMMARY_FIELDS",
@@ -192,8 +195,6 @@ def versions() -> dict[str, str]:
     import stable_baselines3
     import torch
 
-    import sb3_maddpg
-
     found = {
         "python": platform.python_version(),
         "platform": platform.platform(),
@@ -243,7 +244,6 @@ def eval_scenario(run_config: RunConfig) -> tuple[ArenaConfig, str, str]:
 def attach_warmup_policy(model: Any, run_config: RunConfig) -> None:
     """Give ``model`` the entry's ``warmup_policy`` (a scripted controller name) as a controller steering in the
     training scenario; it acts for the first ``learning_starts`` steps (also after a resume during them)."""
-    from sb3_maddpg.common.policies import ScriptedPursuerPolicy
 
     name = run_config.hyperparams.get("warmup_policy")
     if name is not None:
@@ -413,7 +413,6 @@ def _callback_classes() -> tuple[type, type, type]:
                 self.evaluate()
 
         def evaluate(self) -> ConditionResult:
-            from sb3_maddpg.common.policies import ModelPursuerPolicy, ObservationNormalizer
 
             vec_normalize = self.model.get_vec_normalize_env()
             normalizer = None
@@ -769,8 +768,6 @@ def _new_model(run_config: RunConfig, seed: int, device: str, verbose: int, run_
     import torch as th
     from stable_baselines3.common.utils import set_random_seed
 
-    from sb3_maddpg.maddpg import MADDPG
-
     env = make_train_env(run_config, seed)
     policy, kwargs = build_model_kwargs(run_config.hyperparams, int(np.prod(env.action_space.shape)))
     set_random_seed(seed)
@@ -872,8 +869,6 @@ def _mark_killed_session(run: dict[str, Any], steps: int) -> None:
 def _load_checkpoint(checkpoint: Checkpoint, run_config: RunConfig, device: str, seed: int, kwargs: dict) -> Any:
     """The model of a checkpoint with its replay buffer and its env (``VecNormalize`` statistics restored)."""
     from stable_baselines3.common.vec_env import VecNormalize
-
-    from sb3_maddpg.maddpg import MADDPG
 
     env = make_train_env(run_config, seed)
     try:

@@ -76,10 +76,10 @@ class SeedAggregate:
 
 
 def aggregate_seeds(rows: Sequence, seed: int = 0) -> list[SeedAggregate]:
-    """Group evaluation rows (:class:`~sb3_maddpg.common.evaluation.ConditionResult`, one per run and condition) by
+    """Group evaluation rows (:class:`~sb3_maddpg.application.evaluation.ConditionResult`, one per run and condition) by
     condition and aggregate each group's capture rates over the runs.
 
-    :param rows: the rows of :func:`~sb3_maddpg.common.evaluation.evaluate_conditions` of several runs.
+    :param rows: the rows of :func:`~sb3_maddpg.application.evaluation.evaluate_conditions` of several runs.
     :param seed: seed of the bootstrap resampling.
     """
     groups: dict[int | None, list] = {}

@@ -29,6 +29,16 @@ from pursuit_evasion.config import CONDITIONS, REWARD_KINDS, ArenaConfig, make_c
 from pursuit_evasion.evaders import EVADERS
 from pursuit_evasion.observations import OBSERVATION_KINDS
 from pursuit_evasion.registration import SCENARIO_ENV_IDS, is_pursuit_evasion_id, registered_kwargs
+from sb3_maddpg.application.config_checks import (
+    ConfigError,
+    check_callback_kwargs,
+    check_memory_budget,
+    check_policy_builds,
+    check_replay_buffer_kwargs,
+)
+from sb3_maddpg.application.safe_expressions import ExpressionError, parse_expression
+from sb3_maddpg.common.buffers import MultiAgentReplayBuffer
+from sb3_maddpg.maddpg import MADDPG, MADDPGPolicy
 
 __all__ = [
     "RESERVED_KEYS",
@@ -51,10 +61,6 @@ __all__ = [
     "validate_env_kwargs",
     "validate_file",
 ]
-
-
-class ConfigError(ValueError):
-    """A bad hyper-parameter file: the message names the entry, the key and the accepted values."""
 
 
 #: Zoo keys that ``sb3-maddpg train`` handles itself (not algorithm arguments).
@@ -114,7 +120,6 @@ def _number_in(low: float, high: float = math.inf) -> tuple[str, Callable[[Any],
 
 def algorithm_keys() -> tuple[str, ...]:
     """Keyword arguments of ``MADDPG.__init__`` a YAML entry may set (all but the reserved ones)."""
-    from sb3_maddpg.maddpg import MADDPG
 
     names = inspect.signature(MADDPG.__init__).parameters
     return tuple(name for name in names if name not in ("self", "policy", *RESERVED_KEYS))
@@ -128,9 +133,8 @@ def accepted_keys(for_zoo: bool = False) -> list[str]:
 
 def eval_expression(text: str, where: str) -> Any:
     """The value of a zoo expression string (``policy_kwargs`` etc.), parsed without ``eval`` (the grammar of
-    :mod:`sb3_maddpg.common.safe_expressions`: literals, ``dict(...)``, ``nn.ReLU``-style names); a refusal is a
+    :mod:`sb3_maddpg.application.safe_expressions`: literals, ``dict(...)``, ``nn.ReLU``-style names); a refusal is a
     :class:`ConfigError` naming ``where``."""
-    from sb3_maddpg.common.safe_expressions import ExpressionError, parse_expression
 
     try:
         return parse_expression(text)
@@ -259,7 +263,6 @@ def normalize_kwargs(value: Any, where: str = "normalize") -> dict[str, Any] | N
 
 
 def _validate_callback(value: Any, where: str) -> None:
-    from sb3_maddpg.common.config_checks import check_callback_kwargs
 
     items = value if isinstance(value, list) else [value]
     for item in items:
@@ -273,7 +276,6 @@ def _validate_callback(value: Any, where: str) -> None:
 
 
 def _validate_policy(value: Any, where: str) -> None:
-    from sb3_maddpg.maddpg import MADDPG
 
     aliases = sorted(MADDPG.policy_aliases)
     if not isinstance(value, str) or (value not in aliases and "." not in value):
@@ -281,7 +283,6 @@ def _validate_policy(value: Any, where: str) -> None:
 
 
 def _validate_policy_kwargs(value: Any, where: str) -> dict[str, Any]:
-    from sb3_maddpg.maddpg import MADDPGPolicy
 
     kwargs = eval_expression(value, f"{where}.policy_kwargs") if isinstance(value, str) else value
     if not isinstance(kwargs, dict):
@@ -343,8 +344,6 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
         raise ConfigError(f"{where}: replay_buffer_kwargs must give a dict, got {entry['replay_buffer_kwargs']!r}")
     buffer_class = _validate_replay_buffer_class(entry.get("replay_buffer_class"), where)
     if buffer_kwargs is not None:
-        from sb3_maddpg.common.config_checks import check_replay_buffer_kwargs
-
         parsed = eval_expression(buffer_kwargs, where) if isinstance(buffer_kwargs, str) else buffer_kwargs
         check_replay_buffer_kwargs(buffer_class, parsed, where)
     if "normalize" in entry:
@@ -369,18 +368,15 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
         raise ConfigError(f"{where}: env_kwargs must be a mapping, got {entry['env_kwargs']!r}")
     check_algorithm_arguments(entry, where)
     if fit is not None:
-        from sb3_maddpg.common.config_checks import check_policy_builds
-
         check_policy_builds(*fit, where)
 
 
 def _scenario_fit(
     env_id: str, entry: Mapping[str, Any], arena: ArenaConfig, where: str
 ) -> tuple[Mapping[str, Any], int, int]:
-    """The entry's memory budget for the scenario's sizes (:mod:`sb3_maddpg.common.config_checks`); returns
+    """The entry's memory budget for the scenario's sizes (:mod:`sb3_maddpg.application.config_checks`); returns
     ``(policy_kwargs, n_pursuers, obs_dim)`` for the networks' check."""
     from pursuit_evasion.observations import observation_dim
-    from sb3_maddpg.common.config_checks import check_memory_budget
 
     env_kwargs = {**registered_kwargs(env_id), **(entry.get("env_kwargs") or {})}
     obs_dim = observation_dim(env_kwargs.get("observation") or env_kwargs.get("reward", "encircle"), arena.n_pursuers)
@@ -391,7 +387,6 @@ def _scenario_fit(
 
 
 def _validate_replay_buffer_class(value: str | None, where: str) -> type:
-    from sb3_maddpg.common.buffers import MultiAgentReplayBuffer
 
     if value is None:
         return MultiAgentReplayBuffer
@@ -542,8 +537,6 @@ def check_algorithm_arguments(entry: Mapping[str, Any], where: str) -> None:
     """
     from gymnasium import spaces
     from stable_baselines3.common.utils import ConstantSchedule
-
-    from sb3_maddpg.maddpg import MADDPG
 
     try:
         algorithm_entry = {key: value for key, value in entry.items() if key not in ZOO_ONLY_KEYS}
