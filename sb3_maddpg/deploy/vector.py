@@ -182,26 +182,10 @@ def _check_seconds(name: str, value: Any, allow_none: bool = False, allow_zero: 
 
 
 def _robot_configs(robots: Any) -> list[VectorRobotConfig]:
-    """``VectorFleet``'s ``robots`` argument as a list of configs (see its docstring for the forms)."""
-    if isinstance(robots, Mapping):
-        configs = []
-        for name, value in robots.items():
-            if isinstance(value, VectorRobotConfig):
-                if value.name != name:
-                    raise ValueError(f"robot {name!r} maps to the config of robot {value.name!r}")
-                configs.append(value)
-            elif isinstance(value, Mapping):
-                if "name" in value and value["name"] != name:
-                    raise ValueError(f"robot {name!r} maps to a config named {value['name']!r}")
-                configs.append(VectorRobotConfig.from_mapping({**value, "name": name}))
-            elif isinstance(value, tuple | list) and len(value) == 2:
-                configs.append(VectorRobotConfig.from_mapping({"name": name, "serial": value[0], "ip": value[1]}))
-            else:
-                raise ValueError(f"robot {name!r}: expected (serial, ip) or a mapping of fields, got {value!r}")
-    elif isinstance(robots, Sequence) and not isinstance(robots, str | bytes):
-        configs = [r if isinstance(r, VectorRobotConfig) else VectorRobotConfig.from_mapping(r) for r in robots]
-    else:
-        raise ValueError(f"robots must be a sequence of robot configs or a mapping name -> config, got {robots!r}")
+    """``VectorFleet``'s ``robots`` argument as a list of configs."""
+    if isinstance(robots, Mapping) or not isinstance(robots, Sequence) or isinstance(robots, str | bytes):
+        raise ValueError(f"robots must be a sequence of robot configs (or mappings of their fields), got {robots!r}")
+    configs = [r if isinstance(r, VectorRobotConfig) else VectorRobotConfig.from_mapping(r) for r in robots]
     if not configs:
         raise ValueError("robots must name at least one robot, got none")
     return configs
@@ -272,7 +256,7 @@ class VectorFleet:
 
     :param robots: the robots, in the controller's order: a sequence of :class:`VectorRobotConfig` objects
         or of mappings of its fields (``name``, ``serial``, ``ip``, ``port``, ``vector_name``, ``cert``,
-        ``guid``); or a mapping ``name -> (serial, ip)`` or ``name -> {serial: ..., ip: ..., ...}``.
+        ``guid``).
     :param control_level: behaviour-control priority: ``"default"`` (the robot's safety reactions, such as
         cliff avoidance and returning to the charger on low battery, still win) or ``"override"`` (the
         program overrides them; the robot will drive off a table).
@@ -288,7 +272,7 @@ class VectorFleet:
 
     def __init__(
         self,
-        robots: Sequence[VectorRobotConfig | Mapping[str, Any]] | Mapping[str, Any],
+        robots: Sequence[VectorRobotConfig | Mapping[str, Any]],
         control_level: str = "default",
         stop_timeout: float = 0.5,
         close_timeout: float = 3.0,

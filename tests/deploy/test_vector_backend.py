@@ -315,8 +315,7 @@ def test_bad_input_raises_value_error_naming_the_value(fake, fleet):
     [
         ([], {}, "at least one robot"),
         ("00aa", {}, "robots must be a sequence"),
-        ({"a": 5}, {}, r"robot 'a': expected \(serial, ip\)"),
-        ({"a": {"name": "b", "serial": "00aa"}}, {}, "maps to a config named 'b'"),
+        ({"a": ("00aa", "10.0.0.5")}, {}, "robots must be a sequence"),
         ([{"name": "a", "serial": "00aa"}, {"name": "a", "serial": "00bb"}], {}, r"duplicates \['a'\]"),
         ([{"name": "a", "serial": "00aa"}, {"name": "b", "serial": "00aa"}], {}, r"duplicates \['00aa'\]"),
         (
@@ -354,8 +353,9 @@ def test_robot_config_sdk_overrides():
     assert VectorRobotConfig(name="p0", serial="00e20100").sdk_overrides() == {}
 
 
-def test_fleet_accepts_a_mapping_of_robots():
-    fleet = VectorFleet({"p0": ("00e20100", "192.168.1.20"), "p1": {"serial": "00e20101", "port": 8443}})
+def test_fleet_takes_configs_and_mappings_of_their_fields():
+    p0 = VectorRobotConfig(name="p0", serial="00e20100", ip="192.168.1.20")
+    fleet = VectorFleet([p0, {"name": "p1", "serial": "00e20101", "port": 8443}])
     assert fleet.robot_names == ("p0", "p1")
     assert fleet.configs[0] == VectorRobotConfig(name="p0", serial="00e20100", ip="192.168.1.20")
     assert fleet.configs[1].port == 8443
