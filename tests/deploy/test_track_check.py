@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from fake_camera import EXTRINSICS, IDLE, INTRINSICS, PacedCapture, SleepingDetector, require_a_steady_wall_clock
@@ -61,6 +63,7 @@ def test_small_tags_a_slow_detector_and_a_hidden_robot_are_named():
     assert not report.trackable
     joined = " | ".join(report.problems)
     assert "tag is 8.2 px, below camera.min_tag_pixels 22" in joined
-    assert "detection took up to 0.15" in joined and "control period 0.100 s" in joined
+    # a sleeping fake detector: 0.15 s and whatever a loaded machine adds to the sleep
+    assert re.search(r"detection took up to 0\.(1[5-9]|[2-9])\d* s", joined) and "control period 0.100 s" in joined
     assert "p1 was seen in 0 of" in joined
     assert "CANNOT be tracked" in text
