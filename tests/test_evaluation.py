@@ -201,9 +201,7 @@ def test_learned_policy_is_evaluated_like_a_scripted_one(model_zips):
     crossed = run_episodes(standard, make_config(1), reward="encircle", n_episodes=2, max_batch=1)
     assert crossed.captured.shape == (2,)
     # actor i sees only row i: changing another pursuer's row does not change pursuer 0's action
-    obs = observe(
-        "encircle", *(x[None] for x in sample_start(np.random.default_rng(1), make_config(1))), make_config(1)
-    )
+    obs = observe("paper", *(x[None] for x in sample_start(np.random.default_rng(1), make_config(1))), make_config(1))
     changed = obs.copy()
     changed[0, 1] += 0.3
     assert policy.act(obs, None, None, make_config(1))[0, 0] == policy.act(changed, None, None, make_config(1))[0, 0]

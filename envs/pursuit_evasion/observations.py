@@ -312,25 +312,19 @@ def standard_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray
 
 
 def observation_dim(observation: str, n_pursuers: int) -> int:
-    """Per-pursuer observation size of an observation kind (a reward kind stands for its default)."""
+    """Per-pursuer observation size of an observation kind (:data:`OBSERVATION_KINDS`)."""
     return observation_bounds(observation, n_pursuers)[0].shape[1]
-
-
-def _kind(observation: str) -> str:
-    # A reward kind (the fronts' former single switch) stands for the observation it comes with.
-    return default_observation(observation) if observation in ("encircle",) else observation
 
 
 def observation_bounds(observation: str, n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
     """Observation bounds ``[N, obs_dim]`` of an observation kind (:data:`OBSERVATION_KINDS`)."""
-    kind = _kind(observation)
-    if kind == "paper":
+    if observation == "paper":
         return encircle_observation_bounds(n_pursuers)
-    if kind == "standard":
+    if observation == "standard":
         return standard_observation_bounds(n_pursuers)
-    if kind == "body":
+    if observation == "body":
         return body_observation_bounds(n_pursuers)
-    if kind == "pooled":
+    if observation == "pooled":
         return pooled_observation_bounds(n_pursuers)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")
 
@@ -344,13 +338,12 @@ def observe(
 ) -> np.ndarray:
     """The observation of kind ``observation`` (:data:`OBSERVATION_KINDS`) of every pursuer ``[B, N, obs_dim]``;
     the simulator, the evaluation and the deploy loop (from tracked poses) all call this one function."""
-    kind = _kind(observation)
-    if kind == "paper":
+    if observation == "paper":
         return encircle_observation(pursuer_poses, evader_pose, config, circle)
-    if kind == "standard":
+    if observation == "standard":
         return standard_observation(pursuer_poses, evader_pose, config)
-    if kind == "body":
+    if observation == "body":
         return body_observation(pursuer_poses, evader_pose, config, circle)
-    if kind == "pooled":
+    if observation == "pooled":
         return pooled_observation(pursuer_poses, evader_pose, config, circle)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")

@@ -27,7 +27,7 @@ import yaml
 
 from pursuit_evasion.config import CONDITIONS, REWARD_KINDS, ArenaConfig, make_config
 from pursuit_evasion.evaders import EVADERS
-from pursuit_evasion.observations import OBSERVATION_KINDS
+from pursuit_evasion.observations import OBSERVATION_KINDS, check_observation, observation_dim
 from pursuit_evasion.registration import SCENARIO_ENV_IDS, is_pursuit_evasion_id, registered_kwargs
 from sb3_maddpg.application.config_checks import (
     ConfigError,
@@ -376,10 +376,9 @@ def _scenario_fit(
 ) -> tuple[Mapping[str, Any], int, int]:
     """The entry's memory budget for the scenario's sizes (:mod:`sb3_maddpg.application.config_checks`); returns
     ``(policy_kwargs, n_pursuers, obs_dim)`` for the networks' check."""
-    from pursuit_evasion.observations import observation_dim
-
     env_kwargs = {**registered_kwargs(env_id), **(entry.get("env_kwargs") or {})}
-    obs_dim = observation_dim(env_kwargs.get("observation") or env_kwargs.get("reward", "encircle"), arena.n_pursuers)
+    observation = check_observation(env_kwargs.get("observation"), env_kwargs.get("reward", "encircle"))
+    obs_dim = observation_dim(observation, arena.n_pursuers)
     value = entry.get("policy_kwargs") or {}
     policy_kwargs = eval_expression(value, f"{where}.policy_kwargs") if isinstance(value, str) else value
     check_memory_budget({**entry, "policy_kwargs": policy_kwargs}, arena.n_pursuers, obs_dim, where)
