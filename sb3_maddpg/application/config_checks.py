@@ -5,8 +5,8 @@ bad entry fails at validation (``--dry-run`` included) with a one-line :class:`C
 from inside torch, numpy or a callback once training starts:
 
 * keyword arguments of a ``callback`` or a ``replay_buffer_class`` are bound to the class's signature;
-* ``policy_kwargs`` are given to ``MADDPGPolicy`` itself (the one place that knows what it accepts), built for the
-  entry's scenario, after a size check of ``net_arch``;
+* (``policy_kwargs`` go to ``MADDPGPolicy`` itself, built once on the scenario's spaces, in
+  :func:`~sb3_maddpg.application.run_config.check_algorithm_arguments`);
 * the replay buffer, the parallel arenas and the networks must fit in the memory the machine has now; the
   message gives the figure they would need.
 """
@@ -19,13 +19,11 @@ from collections.abc import Mapping
 from typing import Any
 
 from sb3_maddpg.common.utils import available_memory_bytes, format_bytes
-from sb3_maddpg.maddpg import MADDPGPolicy
 
 __all__ = [
     "ARENA_BYTES_PER_VALUE",
     "check_callback_kwargs",
     "check_memory_budget",
-    "check_policy_builds",
     "check_replay_buffer_kwargs",
     "import_class",
 ]
@@ -131,32 +129,6 @@ def _policy_bytes(kwargs: Mapping[str, Any], n_agents: int, obs_dim: int, act_di
     n_critics = kwargs.get("n_critics", 1) if isinstance(kwargs.get("n_critics", 1), int) else 1
     total = n_agents * (actor + max(n_critics, 1) * critic)
     return 4 * 4 * total
-
-
-def check_policy_builds(kwargs: Mapping[str, Any], n_agents: int, obs_dim: int, where: str) -> None:
-    """``MADDPGPolicy`` accepts ``policy_kwargs`` for the scenario's spaces (one actuator per pursuer).
-
-    :param kwargs: the parsed ``policy_kwargs``.
-    :param n_agents: number of pursuers.
-    :param obs_dim: size of one pursuer's observation.
-    :param where: the entry, for the message.
-    :raises ConfigError: naming the kwargs and the policy's reason.
-    """
-    import numpy as np
-    import torch as th
-    from gymnasium import spaces
-    from stable_baselines3.common.utils import ConstantSchedule
-
-    observation_space = spaces.Box(-1.0, 1.0, (n_agents, obs_dim), np.float32)
-    action_space = spaces.Box(-1.0, 1.0, (n_agents,), np.float32)
-    threads = th.get_num_threads()
-    try:
-        MADDPGPolicy(observation_space, action_space, ConstantSchedule(1e-3), **kwargs)
-    except (TypeError, ValueError, AssertionError, RuntimeError, KeyError, AttributeError) as exc:
-        reason = " ".join(str(exc).split()) or type(exc).__name__
-        raise _config_error(f"{where}: policy_kwargs {dict(kwargs)!r} are refused by MADDPGPolicy: {reason}") from None
-    finally:
-        th.set_num_threads(threads)
 
 
 def check_memory_budget(entry: Mapping[str, Any], n_agents: int, obs_dim: int, where: str) -> None:

@@ -23,7 +23,11 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+import torch as th
 import yaml
+from gymnasium import spaces
+from stable_baselines3.common.utils import ConstantSchedule
 
 from pursuit_evasion.config import CONDITIONS, REWARD_KINDS, ArenaConfig, make_config
 from pursuit_evasion.evaders import EVADERS
@@ -33,7 +37,6 @@ from sb3_maddpg.application.config_checks import (
     ConfigError,
     check_callback_kwargs,
     check_memory_budget,
-    check_policy_builds,
     check_replay_buffer_kwargs,
 )
 from sb3_maddpg.application.safe_expressions import ExpressionError, parse_expression
@@ -366,9 +369,7 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
         fit = _scenario_fit(env_id, entry, validate_env_kwargs(env_id, entry.get("env_kwargs"), where), where)
     elif "env_kwargs" in entry and not isinstance(entry["env_kwargs"], dict | type(None)):
         raise ConfigError(f"{where}: env_kwargs must be a mapping, got {entry['env_kwargs']!r}")
-    check_algorithm_arguments(entry, where)
-    if fit is not None:
-        check_policy_builds(*fit, where)
+    check_algorithm_arguments(entry, where, sizes=None if fit is None else fit[1:])
 
 
 def _scenario_fit(
@@ -528,15 +529,17 @@ def _is_float(text: str) -> bool:
         return False
 
 
-def check_algorithm_arguments(entry: Mapping[str, Any], where: str) -> None:
+def check_algorithm_arguments(entry: Mapping[str, Any], where: str, sizes: tuple[int, int] | None = None) -> None:
     """Run ``MADDPG``'s and its policy's own argument checks on an entry, building nothing big: no env, no
-    replay buffer; the policy's networks on placeholder spaces (2 agents with 1-D observations and actions).
+    replay buffer; the policy's networks once, on the scenario's spaces.
 
+    :param entry: the entry.
+    :param where: the entry, for the message.
+    :param sizes: ``(n_agents, obs_dim)`` of the scenario (one actuator per agent); ``None`` for an env this
+        module does not know: placeholder spaces (2 agents with 1-D observations and actions).
     :raises ConfigError: ``where`` followed by the constructor's message (which names the key and the value).
     """
-    from gymnasium import spaces
-    from stable_baselines3.common.utils import ConstantSchedule
-
+    n_agents, obs_dim = (2, 1) if sizes is None else sizes
     try:
         algorithm_entry = {key: value for key, value in entry.items() if key not in ZOO_ONLY_KEYS}
         policy, kwargs = build_model_kwargs(algorithm_entry, n_actions=2)
@@ -545,9 +548,16 @@ def check_algorithm_arguments(entry: Mapping[str, Any], where: str) -> None:
         message = str(exc)
         raise ConfigError(message if message.startswith(where) else f"{where}: {message}") from exc
     try:  # the policy's own checks; a message from deep inside (e.g. torch) still names the key it came from
-        model.policy_class(  # type: ignore[call-arg]
-            spaces.Box(-1.0, 1.0, (2, 1)), spaces.Box(-1.0, 1.0, (2,)), ConstantSchedule(1e-4), **model.policy_kwargs
-        )
+        threads = th.get_num_threads()  # a policy sets torch's threads from its kwargs; the caller's stay
+        try:
+            model.policy_class(  # type: ignore[call-arg]
+                spaces.Box(-1.0, 1.0, (n_agents, obs_dim), np.float32),
+                spaces.Box(-1.0, 1.0, (n_agents,), np.float32),
+                ConstantSchedule(1e-4),
+                **model.policy_kwargs,
+            )
+        finally:
+            th.set_num_threads(threads)
     except (ValueError, TypeError, AttributeError, ImportError, RuntimeError) as exc:
         message = str(exc)
         if "policy_kwargs" not in message:
