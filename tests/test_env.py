@@ -212,3 +212,26 @@ def test_human_render_draws_without_a_display(monkeypatch):
     assert len(figure.axes[0].patches) >= 5  # arena, cell, control circle, 4 agent discs
     env.close()
     assert env._figure is None
+
+
+def test_a_mixture_of_evaders_runs_each_on_its_own_arenas():
+    """ "voronoi+flee": even arenas turn as the Voronoi evader alone would, odd ones as the flee evader, and an
+    arena's turn does not depend on the batch it is in."""
+    from pursuit_evasion import PursuitEvasionVecEnv
+    from pursuit_evasion.core import sample_start
+    from pursuit_evasion.evaders import flee_evader
+
+    config = make_config(3)
+    rng = np.random.default_rng(5)
+    starts = [sample_start(rng, config) for _ in range(6)]
+    pursuers, evader = np.stack([s[0] for s in starts]), np.stack([s[1] for s in starts])
+    ctx = evader_context(config)
+    mixed = make_evader("voronoi+flee")(evader, pursuers, ctx)
+    np.testing.assert_array_equal(mixed[0::2], voronoi_evader(evader[0::2], pursuers[0::2], ctx))
+    np.testing.assert_array_equal(mixed[1::2], flee_evader(evader[1::2], pursuers[1::2], ctx))
+    assert not np.array_equal(voronoi_evader(evader, pursuers, ctx), flee_evader(evader, pursuers, ctx))
+    with pytest.raises(ValueError, match="a mixture needs two or more of"):
+        make_evader("voronoi+teleporting")
+    env = PursuitEvasionVecEnv(n_envs=4, seed=0, evader="voronoi+flee")
+    env.reset()
+    env.step(np.zeros((4, 3), dtype=np.float32))

@@ -247,3 +247,5 @@ def test_evaluation_scenario_uses_the_protocol_limit_and_full_strength_evader(tm
     config, reward, evader = eval_scenario(load_run_config(path))
     assert config.max_steps == 2500 and config.evader_turn_rate == make_config(3).evader_turn_rate
     assert (reward, evader) == ("encircle", "voronoi")
+    path.write_text(path.read_text() + "    evader: voronoi+flee\n")  # trains against both, evaluated on the first
+    assert eval_scenario(load_run_config(path))[2] == "voronoi"

@@ -2,12 +2,14 @@
 
 An evader is any callable ``evader(evader_pose [B, 3], pursuer_poses [B, N, 3], ctx) -> turn [B]`` returning
 turn commands in [-1, 1]; ``ctx`` is an :class:`EvaderContext`. Register new ones in :data:`EVADERS` or pass
-the callable to the environment directly.
+the callable to the environment directly. A name such as ``"voronoi+flee"`` is a mixture
+(:func:`mixed_evader`): arena ``b`` of a batch runs the ``b mod k``-th of the k evaders, e.g. to train against
+several evaders at once.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,6 +25,7 @@ __all__ = [
     "evader_context",
     "flee_evader",
     "make_evader",
+    "mixed_evader",
     "static_evader",
     "steer_towards",
     "voronoi_evader",
@@ -118,10 +121,40 @@ EVADERS: dict[str, EvaderFn] = {
 }
 
 
+def mixed_evader(names: Sequence[str]) -> EvaderFn:
+    """The evaders ``names`` (registered names) side by side: arena ``b`` of a batch runs ``names[b % k]``.
+
+    Each arena always meets the same evader (a single-arena env only the first); with ``n_envs`` a multiple of k
+    every evader drives the same share of the arenas. Each evader sees only its own arenas' rows, so an arena's
+    turn does not depend on the batch it is in.
+    """
+    unknown = [name for name in names if name not in EVADERS]
+    if len(names) < 2 or unknown:
+        raise ValueError(f"a mixture needs two or more of {sorted(EVADERS)}, got {list(names)}")
+    members = [EVADERS[name] for name in names]
+
+    def mixture(evader_pose: np.ndarray, pursuer_poses: np.ndarray, ctx: EvaderContext) -> np.ndarray:
+        which = np.arange(evader_pose.shape[0]) % len(members)
+        turns = np.zeros(evader_pose.shape[0])
+        for k, member in enumerate(members):
+            rows = which == k
+            if rows.any():
+                turns[rows] = member(evader_pose[rows], pursuer_poses[rows], ctx)
+        return turns
+
+    mixture.__name__ = "+".join(names)
+    return mixture
+
+
 def make_evader(evader: str | EvaderFn) -> EvaderFn:
-    """An evader from a registered name or a callable (returned as is)."""
+    """An evader from a registered name, a mixture of them (``"voronoi+flee"``, see :func:`mixed_evader`) or a
+    callable (returned as is)."""
     if callable(evader):
         return evader
     if isinstance(evader, str) and evader in EVADERS:
         return EVADERS[evader]
-    raise ValueError(f"unknown evader {evader!r}; expected a callable or one of {sorted(EVADERS)}")
+    if isinstance(evader, str) and "+" in evader:
+        return mixed_evader(evader.split("+"))
+    raise ValueError(
+        f"unknown evader {evader!r}; expected a callable, one of {sorted(EVADERS)} or a mixture such as 'voronoi+flee'"
+    )

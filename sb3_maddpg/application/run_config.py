@@ -30,7 +30,7 @@ from gymnasium import spaces
 from stable_baselines3.common.utils import ConstantSchedule
 
 from pursuit_evasion.config import CONDITIONS, REWARD_KINDS, ArenaConfig, make_config
-from pursuit_evasion.evaders import EVADERS
+from pursuit_evasion.evaders import make_evader
 from pursuit_evasion.observations import OBSERVATION_KINDS, check_observation, observation_dim
 from pursuit_evasion.registration import SCENARIO_ENV_IDS, is_pursuit_evasion_id, registered_kwargs
 from sb3_maddpg.application.config_checks import (
@@ -226,8 +226,10 @@ def validate_env_kwargs(env_id: str, env_kwargs: Any, where: str) -> ArenaConfig
             f"{where}: env_kwargs.observation must be one of {list(OBSERVATION_KINDS)}, got {observation!r}"
         )
     evader = merged.pop("evader", "voronoi")
-    if evader not in EVADERS:
-        raise ConfigError(f"{where}: env_kwargs.evader must be one of {sorted(EVADERS)}, got {evader!r}")
+    try:
+        make_evader(evader)
+    except ValueError as exc:
+        raise ConfigError(f"{where}: env_kwargs.evader: {exc}") from None
     render_mode = merged.pop("render_mode", None)
     if render_mode not in RENDER_MODES:
         raise ConfigError(f"{where}: env_kwargs.render_mode must be one of {list(RENDER_MODES)}, got {render_mode!r}")

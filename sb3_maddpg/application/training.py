@@ -226,14 +226,16 @@ def new_run_dir(root: str | Path, name: str, now: dt.datetime | None = None) -> 
 
 def eval_scenario(run_config: RunConfig) -> tuple[ArenaConfig, str, str]:
     """The evaluation scenario of a run: the training scenario with the full-strength evader and the protocol's
-    time limit (2500 steps = 250 s), whatever the training episodes' ``max_steps``.
+    time limit (2500 steps = 250 s), whatever the training episodes' ``max_steps``. A run that trains against a
+    mixture of evaders (``"voronoi+flee"``) is evaluated against the first of them alone, so that its periodic
+    figures (and its best model) stay comparable with a run's against that evader.
 
     :return: ``(config, reward kind, evader name)``.
     """
     kwargs = dict(run_config.env_kwargs)
     condition = kwargs.pop("condition", 1)
     reward = kwargs.pop("reward", "encircle")
-    evader = kwargs.pop("evader", "voronoi")
+    evader = kwargs.pop("evader", "voronoi").split("+")[0]
     kwargs.pop("render_mode", None)
     kwargs.pop("evader_training_scale", None)
     kwargs.pop("observation", None)  # the model's own (inferred from its observation size when it is evaluated)
