@@ -124,7 +124,11 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
         ("PursuitEvasion-v0", {"policy_kwargs": "dict(net_arch=[64"}, r"policy_kwargs: .* is not a Python expression"),
         ("PursuitEvasion-v0", {"env_kwargs": {"condition": 4}}, r"env_kwargs.condition must be one of \[1, 2, 3\]"),
         ("PursuitEvasion-v0", {"env_kwargs": {"reward": "dense"}}, r"reward must be one of \['encircle', 'standard'\]"),
-        ("PursuitEvasion-v0", {"env_kwargs": {"evader": "fast"}}, r"evader must be one of \['area_gradient', 'flee'"),
+        (
+            "PursuitEvasion-v0",
+            {"env_kwargs": {"evader": "fast"}},
+            r"env_kwargs.evader: unknown evader 'fast'; expected a callable, one of \['area_gradient', 'flee'",
+        ),
         ("PursuitEvasion-v0", {"env_kwargs": {"arena": 9}}, r"unknown env_kwargs key\(s\) \['arena'\]; accepted: \["),
         ("PursuitEvasion-v0", {"env_kwargs": {"n_boundary_points": -1}}, r"n_boundary_points must be an int >= 3"),
         ("PursuitEvasion-v0", {"env_kwargs": {"max_steps": 0}}, r"max_steps must be an int >= 1, got 0"),
