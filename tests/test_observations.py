@@ -12,6 +12,7 @@ from pursuit_evasion.observations import (
     POOLED_OBS_DIM,
     body_observation,
     observation_bounds,
+    observe,
     pooled_observation,
 )
 
@@ -147,3 +148,14 @@ def test_default_observation_is_the_rewards_own_and_a_bad_one_is_named():
     assert PursuitEvasionSimulator(make_config(1), reward="standard").observation_kind == "standard"
     with pytest.raises(ValueError, match="unknown observation 'bodi'"):
         PursuitEvasionSimulator(make_config(1), observation="bodi")
+
+
+@pytest.mark.parametrize("n_pursuers", [3, 8])
+def test_relative_observation_is_pooled_without_the_world_frame_and_the_control_circle(n_pursuers):
+    pursuers, evader, config = _states(n_pursuers)
+    relative = observe("relative", pursuers, evader, config)
+    pooled = pooled_observation(pursuers, evader, config)
+    assert relative.shape == (16, n_pursuers, 16)
+    np.testing.assert_array_equal(relative, np.concatenate([pooled[..., :8], pooled[..., 12:20]], axis=-1))
+    low, high = observation_bounds("relative", n_pursuers)
+    assert np.all(relative >= low - 1e-6) and np.all(relative <= high + 1e-6)

@@ -5,6 +5,8 @@
 - ``"body"``: designed here for encircling: the own body frame, continuous angles (cos/sin), eq. 13's incircle
   quantities and the two angular neighbours around the evader instead of every teammate, so its size does not
   depend on N and one shared actor trained with 3 pursuers can drive 4..8;
+- ``"relative"``: ``"pooled"`` without what is not relative to the pursuer: no world-frame evader position, no
+  control circle (eq. 13's quantities); the own position stays (the wall).
 - ``"pooled"``: ``"body"`` with the teammates pooled instead of picked: sums of angular harmonics around the
   evader, their mean distance to it, their centroid and the nearest one's distance. Continuous in the poses
   (picked neighbours swap when two teammates cross in angle) and the same for any ordering of the teammates.
@@ -27,6 +29,7 @@ __all__ = [
     "N_INDEPENDENT_OBSERVATIONS",
     "OBSERVATION_KINDS",
     "POOLED_OBS_DIM",
+    "RELATIVE_OBS_DIM",
     "body_observation",
     "default_observation",
     "encircle_observation",
@@ -35,6 +38,7 @@ __all__ = [
     "observation_dim",
     "observe",
     "pooled_observation",
+    "relative_observation",
     "standard_observation",
     "standard_observation_bounds",
 ]
@@ -49,11 +53,14 @@ BODY_OBS_DIM = 25
 #: See :func:`pooled_observation`.
 POOLED_OBS_DIM = 23
 
+#: See :func:`relative_observation`.
+RELATIVE_OBS_DIM = 16
+
 #: The observation kinds; ``None`` in a front's ``observation=`` means the reward's own (:func:`default_observation`).
-OBSERVATION_KINDS: tuple[str, ...] = ("paper", "standard", "body", "pooled")
+OBSERVATION_KINDS: tuple[str, ...] = ("paper", "standard", "body", "pooled", "relative")
 
 #: The kinds whose size does not depend on N: one shared actor trained with one N can drive another.
-N_INDEPENDENT_OBSERVATIONS: tuple[str, ...] = ("body", "pooled")
+N_INDEPENDENT_OBSERVATIONS: tuple[str, ...] = ("body", "pooled", "relative")
 
 
 def default_observation(reward_kind: str) -> str:
@@ -281,6 +288,34 @@ def pooled_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
     return np.tile(low, (n_pursuers, 1)), np.tile(high, (n_pursuers, 1))
 
 
+def relative_observation(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
+    """:func:`pooled_observation` without its world-frame evader position and its control-circle quantities
+    (the centre and eq. 13's three distances), 16 values per pursuer i:
+
+    ====== =====================================================================================
+    0-7    as :func:`pooled_observation` (own position / R, cos/sin own heading, the evader in the own frame / 2R,
+           cos/sin of its heading relative to the own)
+    8-15   as :func:`pooled_observation`'s 12-19 (the teammates' harmonic sums around the evader, their mean
+           distance to it, their centroid in the own frame, the nearest one's distance)
+    ====== =====================================================================================
+
+    Everything but the own position (where the wall is) is relative to the pursuer: the study's test of whether
+    the control circle's quantities, which ``"body"`` and ``"pooled"`` carry and ``"standard"`` does not, are what
+    keeps those from learning.
+
+    :return: float32 ``[B, N, 16]``.
+    """
+    pooled = pooled_observation(pursuer_poses, evader_pose, config)
+    return np.ascontiguousarray(np.concatenate([pooled[..., 0:8], pooled[..., 12:20]], axis=-1))
+
+
+def relative_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds ``[N, 16]`` of :func:`relative_observation` (those of :func:`pooled_observation`'s entries)."""
+    low, high = pooled_observation_bounds(n_pursuers)
+    keep = list(range(8)) + list(range(12, 20))
+    return low[:, keep], high[:, keep]
+
+
 def standard_observation(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
     """The standard solution's observation (a reconstruction of Singh et al. 2020's, see docs): own pose
     (x / R, y / R, yaw / pi), then for every other agent (the other pursuers in index order, then the evader)
@@ -326,6 +361,8 @@ def observation_bounds(observation: str, n_pursuers: int) -> tuple[np.ndarray, n
         return body_observation_bounds(n_pursuers)
     if observation == "pooled":
         return pooled_observation_bounds(n_pursuers)
+    if observation == "relative":
+        return relative_observation_bounds(n_pursuers)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")
 
 
@@ -346,4 +383,6 @@ def observe(
         return body_observation(pursuer_poses, evader_pose, config, circle)
     if observation == "pooled":
         return pooled_observation(pursuer_poses, evader_pose, config, circle)
+    if observation == "relative":
+        return relative_observation(pursuer_poses, evader_pose, config)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")
