@@ -10,7 +10,7 @@ import pytest
 
 from pursuit_evasion import PursuitEvasionEnv, PursuitEvasionVecEnv, make_config
 from pursuit_evasion.core import sample_start
-from pursuit_evasion.observations import observe
+from pursuit_evasion.observations import N_INDEPENDENT_OBSERVATIONS, OBSERVATION_KINDS, observe
 from sb3_maddpg.application.evaluation import (
     EpisodeOutcomes,
     episode_rng,
@@ -150,7 +150,7 @@ def test_decode_poses_inverts_every_observation():
     rng = np.random.default_rng(0)
     pursuers = np.stack([sample_start(rng, config)[0] for _ in range(4)])
     evader = np.stack([sample_start(rng, config)[1] for _ in range(4)])
-    for kind in ("paper", "standard", "body", "pooled", "relative"):
+    for kind in OBSERVATION_KINDS:
         obs = observe(kind, pursuers, evader, config)
         assert infer_observation_kind(obs.shape[2], 3) == kind
         p, e = decode_poses(obs, config)
@@ -232,7 +232,7 @@ def test_near_wall_capture_share_counts_captures_within_ten_metres_of_the_wall()
     assert none.near_wall_capture_share is None
 
 
-@pytest.mark.parametrize("kind", ["body", "pooled", "relative"])
+@pytest.mark.parametrize("kind", N_INDEPENDENT_OBSERVATIONS)
 def test_shared_actor_on_an_n_independent_observation_drives_any_number_of_pursuers(tmp_path, kind):
     from sb3_maddpg import MADDPG
 

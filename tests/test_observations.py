@@ -159,3 +159,22 @@ def test_relative_observation_is_pooled_without_the_world_frame_and_the_control_
     np.testing.assert_array_equal(relative, np.concatenate([pooled[..., :8], pooled[..., 12:20]], axis=-1))
     low, high = observation_bounds("relative", n_pursuers)
     assert np.all(relative >= low - 1e-6) and np.all(relative <= high + 1e-6)
+
+
+def test_nearest_observation_holds_the_standard_observations_poses_with_three_pursuers():
+    """With N = 3 "nearest" carries what "standard" carries (the relative pose of both teammates and the evader),
+    the teammates in distance order; with N = 8 it keeps the two nearest."""
+    from pursuit_evasion.observations import NEAREST_OBS_DIM, standard_observation
+
+    pursuers, evader, config = _states(3)
+    nearest, standard = observe("nearest", pursuers, evader, config), standard_observation(pursuers, evader, config)
+    np.testing.assert_allclose(nearest[..., 12:14], standard[..., 9:11], atol=1e-6)  # the evader, forward / left
+    teammates = nearest[..., 4:12].reshape(16, 3, 2, 4)
+    np.testing.assert_allclose(np.sort(teammates[..., 0], axis=-1), np.sort(standard[..., [3, 6]], axis=-1), atol=1e-6)
+    distance = np.hypot(teammates[..., 0], teammates[..., 1])
+    assert np.all(distance[..., 0] <= distance[..., 1])  # nearest first
+    eight, _, config8 = _states(8)
+    obs = observe("nearest", eight, _states(8)[1], config8)
+    assert obs.shape == (16, 8, NEAREST_OBS_DIM)
+    low, high = observation_bounds("nearest", 8)
+    assert np.all(obs >= low - 1e-6) and np.all(obs <= high + 1e-6)

@@ -7,6 +7,8 @@
   depend on N and one shared actor trained with 3 pursuers can drive 4..8;
 - ``"relative"``: ``"pooled"`` without what is not relative to the pursuer: no world-frame evader position, no
   control circle (eq. 13's quantities); the own position stays (the wall).
+- ``"nearest"``: ``"standard"``'s relative poses, N-independent: the two nearest teammates (nearest first) and
+  the evader, each in the own frame with its heading as cos/sin.
 - ``"pooled"``: ``"body"`` with the teammates pooled instead of picked: sums of angular harmonics around the
   evader, their mean distance to it, their centroid and the nearest one's distance. Continuous in the poses
   (picked neighbours swap when two teammates cross in angle) and the same for any ordering of the teammates.
@@ -26,6 +28,8 @@ from pursuit_evasion.geometry import control_circle, wrap_angle
 __all__ = [
     "BODY_OBS_DIM",
     "ENCIRCLE_OBS_DIM",
+    "NEAREST_OBS_DIM",
+    "NEAREST_TEAMMATES",
     "N_INDEPENDENT_OBSERVATIONS",
     "OBSERVATION_KINDS",
     "POOLED_OBS_DIM",
@@ -36,6 +40,7 @@ __all__ = [
     "encircle_observation_bounds",
     "observation_bounds",
     "observation_dim",
+    "nearest_observation",
     "observe",
     "pooled_observation",
     "relative_observation",
@@ -56,11 +61,17 @@ POOLED_OBS_DIM = 23
 #: See :func:`relative_observation`.
 RELATIVE_OBS_DIM = 16
 
+#: See :func:`nearest_observation`.
+NEAREST_OBS_DIM = 17
+
+#: How many teammates :func:`nearest_observation` reads.
+NEAREST_TEAMMATES = 2
+
 #: The observation kinds; ``None`` in a front's ``observation=`` means the reward's own (:func:`default_observation`).
-OBSERVATION_KINDS: tuple[str, ...] = ("paper", "standard", "body", "pooled", "relative")
+OBSERVATION_KINDS: tuple[str, ...] = ("paper", "standard", "body", "pooled", "relative", "nearest")
 
 #: The kinds whose size does not depend on N: one shared actor trained with one N can drive another.
-N_INDEPENDENT_OBSERVATIONS: tuple[str, ...] = ("body", "pooled", "relative")
+N_INDEPENDENT_OBSERVATIONS: tuple[str, ...] = ("body", "pooled", "relative", "nearest")
 
 
 def default_observation(reward_kind: str) -> str:
@@ -316,6 +327,54 @@ def relative_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray
     return low[:, keep], high[:, keep]
 
 
+def nearest_observation(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
+    """The standard observation made independent of N, 17 values per pursuer i (heading psi_i):
+
+    ====== =====================================================================================
+    0-1    own position / R
+    2-3    cos psi_i, sin psi_i
+    4-7    the nearest teammate j: ``f(p_j - p_i) / 2R, l(p_j - p_i) / 2R, cos(psi_j - psi_i), sin(psi_j - psi_i)``
+    8-11   the same for the second-nearest teammate
+    12-15  the same for the evader
+    16     the distance to the evader / 2R
+    ====== =====================================================================================
+
+    Like ``"standard"`` (the relative pose of every other agent) but with only the two nearest teammates,
+    nearest first, so that its size does not depend on N; with N = 3 it holds what ``"standard"`` holds, in
+    another order (by distance instead of by index) and with headings as cos/sin. Two equidistant teammates
+    swap slots (a tie picks the lower index).
+
+    :return: float32 ``[B, N, 17]``.
+    """
+    n_batch, n_pursuers = pursuer_poses.shape[:2]
+    xy, yaw = pursuer_poses[..., :2], pursuer_poses[..., 2]
+    far = 2.0 * config.arena_radius
+    apart = np.linalg.norm(xy[:, None, :, :] - xy[:, :, None, :], axis=-1)  # [B, i, j]
+    apart[:, np.arange(n_pursuers), np.arange(n_pursuers)] = np.inf
+    order = np.argsort(apart, axis=2, kind="stable")[..., :NEAREST_TEAMMATES]  # [B, i, 2]
+    rows = np.arange(n_batch)[:, None, None]
+    others = np.concatenate(
+        [pursuer_poses[rows, order], np.broadcast_to(evader_pose[:, None, None, :], (n_batch, n_pursuers, 1, 3))],
+        axis=2,
+    )
+    forward, left = _in_body_frame(others[..., :2] - xy[:, :, None, :], yaw[..., None])
+    relative = others[..., 2] - yaw[..., None]
+    obs = np.empty((n_batch, n_pursuers, NEAREST_OBS_DIM), dtype=np.float32)
+    obs[..., 0:2] = xy / config.arena_radius
+    obs[..., 2], obs[..., 3] = np.cos(yaw), np.sin(yaw)
+    slots = np.stack([forward / far, left / far, np.cos(relative), np.sin(relative)], axis=-1)  # [B, N, 3, 4]
+    obs[..., 4:16] = slots.reshape(n_batch, n_pursuers, 12)
+    obs[..., 16] = np.hypot(forward[..., -1], left[..., -1]) / far
+    return obs
+
+
+def nearest_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds ``[N, 17]`` of :func:`nearest_observation` (all in [-1, 1], the distance in [0, 1])."""
+    low = -np.ones(NEAREST_OBS_DIM, dtype=np.float32)
+    low[16] = 0.0
+    return np.tile(low, (n_pursuers, 1)), np.ones((n_pursuers, NEAREST_OBS_DIM), dtype=np.float32)
+
+
 def standard_observation(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
     """The standard solution's observation (a reconstruction of Singh et al. 2020's, see docs): own pose
     (x / R, y / R, yaw / pi), then for every other agent (the other pursuers in index order, then the evader)
@@ -363,6 +422,8 @@ def observation_bounds(observation: str, n_pursuers: int) -> tuple[np.ndarray, n
         return pooled_observation_bounds(n_pursuers)
     if observation == "relative":
         return relative_observation_bounds(n_pursuers)
+    if observation == "nearest":
+        return nearest_observation_bounds(n_pursuers)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")
 
 
@@ -385,4 +446,6 @@ def observe(
         return pooled_observation(pursuer_poses, evader_pose, config, circle)
     if observation == "relative":
         return relative_observation(pursuer_poses, evader_pose, config)
+    if observation == "nearest":
+        return nearest_observation(pursuer_poses, evader_pose, config)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")

@@ -63,7 +63,7 @@ class PursuerPolicy(Protocol):
 
 def infer_observation_kind(obs_dim: int, n_pursuers: int) -> str:
     """The observation kind (:data:`OBSERVATION_KINDS`) from a per-pursuer observation size (``"paper"`` 11,
-    ``"standard"`` 3 + 3N, ``"body"`` 25, ``"pooled"`` 23, ``"relative"`` 16)."""
+    ``"standard"`` 3 + 3N, ``"body"`` 25, ``"pooled"`` 23, ``"relative"`` 16, ``"nearest"`` 17)."""
     matches = [kind for kind in OBSERVATION_KINDS if observation_dim(kind, n_pursuers) == obs_dim]
     if len(matches) != 1:
         sizes = {kind: observation_dim(kind, n_pursuers) for kind in OBSERVATION_KINDS}
@@ -84,13 +84,14 @@ def decode_poses(observations: np.ndarray, config: ArenaConfig) -> tuple[np.ndar
     pursuers[..., :2] = obs[..., 0:2] * radius
     kind = infer_observation_kind(obs.shape[2], obs.shape[1])
     evader = np.empty((obs.shape[0], 3))
-    if kind in N_INDEPENDENT_OBSERVATIONS:  # headings as cos/sin; the evader in pursuer 0's frame at 4-5
+    if kind in N_INDEPENDENT_OBSERVATIONS:  # headings as cos/sin; the evader in pursuer 0's frame
+        first = 12 if kind == "nearest" else 4  # forward, left, cos and sin of its relative heading
         pursuers[..., 2] = np.arctan2(obs[..., 3], obs[..., 2])
         yaw = pursuers[:, 0, 2]
-        forward, left = obs[:, 0, 4] * config.max_distance, obs[:, 0, 5] * config.max_distance
+        forward, left = obs[:, 0, first] * config.max_distance, obs[:, 0, first + 1] * config.max_distance
         evader[:, 0] = pursuers[:, 0, 0] + np.cos(yaw) * forward - np.sin(yaw) * left
         evader[:, 1] = pursuers[:, 0, 1] + np.sin(yaw) * forward + np.cos(yaw) * left
-        evader[:, 2] = wrap_angle(yaw + np.arctan2(obs[:, 0, 7], obs[:, 0, 6]))
+        evader[:, 2] = wrap_angle(yaw + np.arctan2(obs[:, 0, first + 3], obs[:, 0, first + 2]))
         return pursuers, evader
     pursuers[..., 2] = obs[..., 2] * np.pi
     if kind == "paper":
