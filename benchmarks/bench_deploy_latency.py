@@ -13,6 +13,7 @@ Writes ``docs/images/deploy_latency.png`` and the table between the ``deploy-lat
 ``docs/hardware.md``::
 
     python benchmarks/bench_deploy_latency.py --episodes 40
+    python benchmarks/bench_deploy_latency.py --quick      # CI-sized: 2 episodes, 2 latencies, writes nothing
 """
 
 from __future__ import annotations
@@ -188,7 +189,10 @@ def main() -> None:
     parser.add_argument("--policies", nargs="+", default=list(POLICIES), choices=POLICIES)
     parser.add_argument("--plot", type=Path, default=ROOT / "docs" / "images" / "deploy_latency.png")
     parser.add_argument("--doc", type=Path, default=ROOT / "docs" / "hardware.md")
+    parser.add_argument("--quick", action="store_true", help="CI-sized: 2 episodes at 2 latencies; no plot, no doc")
     args = parser.parse_args()
+    if args.quick:
+        args.episodes, args.latencies = 2, [0.0, 0.2]
     rows = []
     start = time.perf_counter()
     for policy in args.policies:
@@ -211,6 +215,8 @@ def main() -> None:
         f"`python benchmarks/bench_deploy_latency.py --episodes {args.episodes}` ({elapsed:.0f} s on this machine)."
     )
     print(text + note)
+    if args.quick:  # a CI-sized table must not replace the real one in the docs
+        return
     plot(rows, args.plot)
     print(f"wrote {args.plot}")
     if update_doc(args.doc, text + note):

@@ -10,6 +10,7 @@ the best round of each is reported (the least disturbed one), with the median be
     python benchmarks/bench_train.py                 # defaults: 1600 timed steps, 3 rounds
     python benchmarks/bench_train.py --steps 3200 --rounds 5 --markdown
     python benchmarks/bench_train.py --against a284b8c --only "3 agents|@"  # this code vs an older commit
+    python benchmarks/bench_train.py --quick          # CI-sized: every row, a few dozen steps (figures meaningless)
 
 Also prints the update cost alone (``model.train`` on a filled buffer, no env), which separates the
 algorithm from the simulator, and the floor of MADDPG's update (its matmuls, Adam steps and one sample with
@@ -187,10 +188,11 @@ def print_update_floor(
     env_rates: dict[str, list[float]],
     update_rates: dict[str, list[float]],
     best_base: float,
+    repeats: int = 200,
 ) -> None:
     """The arithmetic floor of MADDPG's update, and what it allows at most with the rollout cost measured."""
     maddpg_name = "MADDPG (3 agents), 1 env"
-    parts = update_floor_seconds(models[maddpg_name])  # type: ignore[arg-type]
+    parts = update_floor_seconds(models[maddpg_name], repeats)  # type: ignore[arg-type]
     floor = sum(parts.values())
     rollout = 1.0 / max(env_rates[maddpg_name]) - 1.0 / max(update_rates[maddpg_name])
     arenas_name = f"MADDPG (3 agents), {N_ARENAS} arenas"
@@ -216,7 +218,11 @@ def main() -> None:
     parser.add_argument("--markdown", action="store_true", help="also print a markdown table")
     parser.add_argument("--against", help="also time MADDPG as of this git revision (same process, interleaved)")
     parser.add_argument("--only", help="time only the rows matching this regex (and the TD3 1-env baseline)")
+    parser.add_argument("--quick", action="store_true", help="CI-sized: 40 timed steps, 100 warm-up, 1 round")
     args = parser.parse_args()
+    floor_repeats = 200
+    if args.quick:  # checks that every row still builds and trains; the figures mean nothing at this size
+        args.steps, args.warmup, args.rounds, args.updates, floor_repeats = 40, 100, 1, 5, 3
 
     th.set_num_threads(args.threads)
     models = {}
@@ -253,7 +259,7 @@ def main() -> None:
         print(f" {ubest:12.0f} ({umedian:6.0f})    {ubest / best_base_updates:6.2f}x")
     maddpg_name, arenas_name = "MADDPG (3 agents), 1 env", f"MADDPG (3 agents), {N_ARENAS} arenas"
     if maddpg_name in models and arenas_name in models:
-        print_update_floor(models, env_rates, update_rates, best_base)
+        print_update_floor(models, env_rates, update_rates, best_base, floor_repeats)
     if args.markdown:
         print()
         print("| algorithm | env-steps/s (best of rounds) | median | vs TD3 | updates/s alone | vs TD3 |")

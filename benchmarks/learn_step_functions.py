@@ -6,6 +6,7 @@ distinct Python function called is counted, grouped by where its code lives (thi
 
     python benchmarks/learn_step_functions.py            # counts
     python benchmarks/learn_step_functions.py --list     # and the project functions by name
+    python benchmarks/learn_step_functions.py --quick    # CI-sized warm-up (the counts may differ a little)
 """
 
 from __future__ import annotations
@@ -64,14 +65,21 @@ def functions_of_one_learn_step(model: Any) -> dict[str, set[tuple[str, str]]]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--list", action="store_true", help="print the project functions")
+    parser.add_argument("--quick", action="store_true", help="CI-sized: 20 warm-up steps past learning_starts")
     args = parser.parse_args()
-    kwargs = {"learning_starts": 100, "batch_size": 64, "buffer_size": 1000, "seed": 0}
+    learning_starts, warm = (40, 60) if args.quick else (100, 200)
+    kwargs = {
+        "learning_starts": learning_starts,
+        "batch_size": 32 if args.quick else 64,
+        "buffer_size": 1000,
+        "seed": 0,
+    }
     models = {
         "MADDPG, PursuitEvasion-v0": MADDPG("MlpPolicy", gym.make("PursuitEvasion-v0"), **kwargs),
         "TD3, Pendulum-v1": TD3("MlpPolicy", gym.make("Pendulum-v1"), **kwargs),
     }
     for label, model in models.items():
-        model.learn(200)  # warm: buffer filled, past learning_starts, every path run once
+        model.learn(warm)  # warm: buffer filled, past learning_starts, every path run once
         seen = functions_of_one_learn_step(model)
         parts = []
         for name in sorted(seen):

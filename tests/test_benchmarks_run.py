@@ -10,9 +10,9 @@ import pytest
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
 
-def _run(script, *args):
+def _run(script, *args, timeout=240):
     result = subprocess.run(
-        [sys.executable, str(BENCHMARKS / script), *args], capture_output=True, text=True, timeout=240
+        [sys.executable, str(BENCHMARKS / script), *args], capture_output=True, text=True, timeout=timeout
     )
     assert result.returncode == 0, result.stderr[-2000:]
     return result.stdout
@@ -32,3 +32,26 @@ def test_bench_eval_quick():
 def test_bench_voronoi_ab_quick():
     out = _run("bench_voronoi_ab.py", "--quick", "--against", "HEAD")
     assert "| 8 |" in out
+
+
+def test_bench_train_quick():
+    out = _run("bench_train.py", "--quick")
+    assert "MADDPG, bf16, 8 arenas" in out and "MADDPG update floor" in out
+
+
+def test_bench_deploy_latency_quick():
+    out = _run("bench_deploy_latency.py", "--quick")
+    assert "| encircle | realistic | 0.20 |" in out and "| pure_pursuit | simulator | - |" in out
+    assert "wrote" not in out  # the CI-sized run leaves the docs' figure and table alone
+
+
+def test_learn_step_functions_quick():
+    out = _run("learn_step_functions.py", "--quick")
+    assert "MADDPG, PursuitEvasion-v0: project" in out and "TD3, Pendulum-v1: project" in out
+
+
+def test_bench_peers_quick():
+    pytest.importorskip("torchrl", reason="the [peers] extra (torchrl) is not installed")
+    out = _run("bench_peers.py", "--quick", "--markdown", timeout=600)
+    assert "| sb3-maddpg | 1 |" in out and "| TorchRL | 1 |" in out and "| TorchRL | 8 |" in out
+    assert "not run: AgileRL" in out

@@ -1,0 +1,474 @@
+"""Peer benchmark: sb3-maddpg vs the MADDPG implementations a user would pick instead (TorchRL, AgileRL), on one
+scenario, in one run.
+
+Scenario for all: ``PursuitEvasionParallelEnv`` (PettingZoo parallel API; sb3-maddpg drives the same simulator
+core through ``PursuitEvasionVecEnv``), condition 1, the standard solution's reward and observation, the training
+evader at 50% of its turn rate. Settings for all (``zoo_configs/quick.yml``, the run that captures in ~12k
+steps): actor 64-64 (ReLU, tanh output), critic joint observation -> 256 -> concat joint action -> 128 -> 1
+(``critic_action_layer=1``), batch 256, a 100,000-transition buffer, actor lr 1e-4, critic lr 3e-4, gamma 0.99,
+targets updated every update with tau 0.005, Table 1's OU noise (x <- 0.85 x + N(0, 0.2^2) per step, restarted
+at every episode), ``learning_starts`` uniform random steps first, then 1 gradient update per env step, one torch
+thread. "n envs": the peer's own batching of n copies of the env (sb3-maddpg: ``PursuitEvasionVecEnv`` with n
+arenas and ``gradient_steps=n``; TorchRL: ``SerialEnv``), still 1 update per env step.
+
+For each implementation it prints env-steps/s over the timed part of training (every step with its update),
+updates/s alone (the update on the filled buffer, no env) and the capture rate of ``--episodes`` evaluation
+episodes with the project's protocol (:func:`sb3_maddpg.application.evaluation.evaluate_policy_on_condition`:
+condition 1, full-strength evader, deterministic actions, seed 0) run on each implementation's trained actors,
+median over the seeds; ratios are against sb3-maddpg with the same number of envs, measured in the same run.
+Runs are interleaved seed by seed (sb3-maddpg, TorchRL, AgileRL, then the next seed) so that load from other
+processes hits them alike.
+
+    python benchmarks/bench_peers.py --quick                     # CI-sized: a few hundred steps, 1 seed
+    python benchmarks/bench_peers.py --markdown                  # the full run (docs/benchmarks.md)
+
+Needs the ``peers`` extra (``pip install -c constraints.txt -e ".[peers]"``: torchrl). AgileRL and BenchMARL
+cannot be installed beside the project's pins (:data:`NOT_INSTALLABLE`, docs/benchmarks.md).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import importlib.util
+import platform
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import torch as th
+
+from pursuit_evasion.config import ArenaConfig
+from pursuit_evasion.parallel_env import PursuitEvasionParallelEnv
+
+SCENARIO: dict[str, Any] = {
+    "condition": 1,
+    "reward": "standard",
+    "observation": "standard",
+    "evader_training_scale": 0.5,
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class Settings:
+    """The hyper-parameters every implementation runs with (``zoo_configs/quick.yml``'s, 1 update per env step)."""
+
+    batch_size: int = 256
+    buffer_size: int = 100_000
+    actor_lr: float = 1e-4
+    critic_lr: float = 3e-4
+    gamma: float = 0.99
+    tau: float = 0.005
+    ou_sigma: float = 0.2
+    ou_theta: float = 0.15
+    learning_starts: int = 2000
+    actor_layers: tuple[int, ...] = (64, 64)
+    critic_layers: tuple[int, int] = (256, 128)
+
+
+@dataclasses.dataclass
+class RunResult:
+    """One training run of one implementation: its speeds, and the capture rate of its trained actors."""
+
+    implementation: str
+    n_envs: int
+    seed: int
+    env_steps: int
+    timed_steps: int
+    env_steps_per_s: float
+    updates_per_s: float
+    capture_rate: float | None
+    wall_s: float
+
+
+class ActorPolicy:
+    """A peer's trained actors as a :class:`~sb3_maddpg.application.policies.PursuerPolicy`, so the project's
+    evaluation drives them exactly as it drives an sb3-maddpg model.
+
+    :param name: label in the result tables.
+    :param actors: deterministic joint actor: observations ``[B, N, obs_dim]`` (float32 tensor) -> turns
+        ``[B, N]`` or ``[B, N, 1]`` in [-1, 1].
+    :param n_pursuers: number of pursuers the actors were trained for.
+    """
+
+    observation: str | None = "standard"
+
+    def __init__(self, name: str, actors: Callable[[th.Tensor], th.Tensor], n_pursuers: int = 3) -> None:
+        self.name = name
+        self._actors = actors
+        self.n_pursuers = n_pursuers
+
+    def check_pursuer_count(self, n_pursuers: int) -> None:
+        """Raise ``ValueError`` unless the scenario has the number of pursuers the actors were trained for."""
+        if n_pursuers != self.n_pursuers:
+            raise ValueError(f"{self.name} was trained with {self.n_pursuers} pursuers, the scenario has {n_pursuers}")
+
+    def act(
+        self, observations: np.ndarray, pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig
+    ) -> np.ndarray:
+        """Deterministic turns ``[B, N]`` from observations ``[B, N, obs_dim]`` (the poses are unused)."""
+        self.check_pursuer_count(config.n_pursuers)
+        with th.no_grad():
+            turns = self._actors(th.as_tensor(np.asarray(observations, dtype=np.float32)))
+        return turns.reshape(observations.shape[0], observations.shape[1]).double().numpy()
+
+
+def capture_rate(policy: Any, episodes: int, max_steps: int | None = None) -> float:
+    """Capture rate of ``policy`` over ``episodes`` episodes of the project's protocol (condition 1, full-strength
+    Voronoi evader, deterministic actions, starts of seed 0, the 2500-step limit unless ``max_steps``)."""
+    from sb3_maddpg.application.evaluation import evaluate_policy_on_condition
+
+    limit = {} if max_steps is None else {"max_steps": max_steps}
+    return evaluate_policy_on_condition(policy, condition=1, n_episodes=episodes, seed=0, **limit).capture_rate
+
+
+def make_parallel_env() -> PursuitEvasionParallelEnv:
+    """The benchmark's scenario as the PettingZoo parallel env every peer takes."""
+    return PursuitEvasionParallelEnv(**SCENARIO)
+
+
+# --- sb3-maddpg -----------------------------------------------------------------------------------------------
+
+
+def train_sb3_maddpg(n_envs: int, seed: int, steps: int, settings: Settings, update_reps: int) -> tuple:
+    """sb3-maddpg's MADDPG on ``PursuitEvasionVecEnv`` (``n_envs`` arenas, ``gradient_steps=n_envs``).
+
+    :return: ``(policy, timed_steps, seconds, updates_per_s)``: the trained actors as a ``PursuerPolicy``, the env
+        steps timed (after ``learning_starts``), their wall seconds, and updates/s of ``model.train`` alone.
+    """
+    from stable_baselines3.common.logger import configure
+
+    from pursuit_evasion import PursuitEvasionVecEnv
+    from sb3_maddpg import MADDPG
+    from sb3_maddpg.application.policies import ModelPursuerPolicy
+
+    env = PursuitEvasionVecEnv(n_envs, seed=seed, **SCENARIO)
+    model = MADDPG(
+        "MlpPolicy",
+        env,
+        learning_rate=settings.actor_lr,
+        critic_learning_rate=settings.critic_lr,
+        buffer_size=settings.buffer_size,
+        learning_starts=settings.learning_starts,
+        batch_size=settings.batch_size,
+        tau=settings.tau,
+        target_update_interval=1,
+        gamma=settings.gamma,
+        train_freq=1,
+        gradient_steps=n_envs,
+        action_noise="ornstein-uhlenbeck",
+        policy_kwargs={
+            "net_arch": {"pi": list(settings.actor_layers), "qf": list(settings.critic_layers)},
+            "critic_action_layer": 1,
+        },
+        torch_threads=1,
+        seed=seed,
+    )
+    model.set_logger(configure(None, []))
+    model.learn(settings.learning_starts)  # uniform random actions, no update: untimed
+    before = model.num_timesteps
+    start = time.perf_counter()
+    model.learn(steps - before, reset_num_timesteps=False)
+    seconds = time.perf_counter() - start
+    start = time.perf_counter()
+    model.train(gradient_steps=update_reps, batch_size=settings.batch_size)
+    updates_per_s = update_reps / (time.perf_counter() - start)
+    return ModelPursuerPolicy(model.policy, name="sb3-maddpg"), model.num_timesteps - before, seconds, updates_per_s
+
+
+# --- TorchRL --------------------------------------------------------------------------------------------------
+
+
+def _torchrl_critic(obs_dim: int, n_agents: int, settings: Settings) -> th.nn.Module:
+    """The paper's centralised critic from TorchRL's ``MultiAgentMLP``: each agent's critic maps the joint
+    observation -> 256 (ReLU), concatenates the joint action, -> 128 (ReLU) -> 1; no parameter sharing."""
+    from torchrl.modules import MultiAgentMLP
+
+    first, second = settings.critic_layers
+
+    class CentralisedCritic(th.nn.Module):
+        def __init__(self) -> None:
+            super().__init__()
+            self.observation_layer = MultiAgentMLP(
+                n_agent_inputs=obs_dim,
+                n_agent_outputs=first,
+                n_agents=n_agents,
+                centralised=True,
+                share_params=False,
+                depth=0,
+                activation_class=th.nn.ReLU,
+                activate_last_layer=True,
+            )
+            self.head = MultiAgentMLP(
+                n_agent_inputs=first + n_agents,
+                n_agent_outputs=1,
+                n_agents=n_agents,
+                centralised=False,
+                share_params=False,
+                depth=1,
+                num_cells=second,
+                activation_class=th.nn.ReLU,
+            )
+
+        def forward(self, observation: th.Tensor, action: th.Tensor) -> th.Tensor:
+            hidden = self.observation_layer(observation)  # [..., n_agents, 256]
+            joint_action = action.flatten(-2).unsqueeze(-2).expand(*hidden.shape[:-1], n_agents)
+            return self.head(th.cat([hidden, joint_action], dim=-1))
+
+    return CentralisedCritic()
+
+
+def train_torchrl(n_envs: int, seed: int, steps: int, settings: Settings, update_reps: int) -> tuple:
+    """TorchRL's MADDPG as its multi-agent DDPG tutorial builds it: ``PettingZooWrapper`` around the parallel env
+    (``SerialEnv`` of ``n_envs`` copies), ``MultiAgentMLP`` actors with ``TanhDelta``, the critic above,
+    ``DDPGLoss`` with TD(0) targets and ``SoftUpdate``, a ``Collector`` with ``init_random_frames`` and
+    ``OrnsteinUhlenbeckProcessModule`` (Table 1's process: theta 0.15, sigma 0.2, dt 1, no annealing).
+
+    :return: as :func:`train_sb3_maddpg`.
+    """
+    from tensordict.nn import TensorDictModule, TensorDictSequential
+    from torchrl.collectors import Collector
+    from torchrl.data import LazyTensorStorage, RandomSampler, TensorDictReplayBuffer
+    from torchrl.envs import InitTracker, PettingZooWrapper, SerialEnv, TransformedEnv
+    from torchrl.modules import MultiAgentMLP, OrnsteinUhlenbeckProcessModule, ProbabilisticActor, TanhDelta
+    from torchrl.objectives import DDPGLoss, SoftUpdate, ValueEstimators
+
+    th.manual_seed(seed)
+    group = "pursuer"
+
+    def make_env(index: int = 0) -> PettingZooWrapper:
+        return PettingZooWrapper(make_parallel_env(), seed=seed + index, categorical_actions=False)
+
+    base = make_env() if n_envs == 1 else SerialEnv(n_envs, [lambda i=i: make_env(i) for i in range(n_envs)])
+    env = TransformedEnv(base, InitTracker())  # the OU noise restarts where is_init is set
+    n_agents, obs_dim = env.observation_spec[group, "observation"].shape[-2:]  # (a SerialEnv has no group_map)
+    action_spec = env.full_action_spec_unbatched[group, "action"]
+
+    actor_net = MultiAgentMLP(
+        n_agent_inputs=obs_dim,
+        n_agent_outputs=1,
+        n_agents=n_agents,
+        centralised=False,
+        share_params=False,
+        depth=len(settings.actor_layers),
+        num_cells=list(settings.actor_layers),
+        activation_class=th.nn.ReLU,
+    )
+    policy = ProbabilisticActor(
+        TensorDictModule(actor_net, in_keys=[(group, "observation")], out_keys=[(group, "param")]),
+        spec=action_spec,
+        in_keys=[(group, "param")],
+        out_keys=[(group, "action")],
+        distribution_class=TanhDelta,
+        distribution_kwargs={"low": -1.0, "high": 1.0},
+        return_log_prob=False,
+    )
+    noise = OrnsteinUhlenbeckProcessModule(
+        spec=action_spec,
+        eps_init=1.0,
+        eps_end=1.0,  # no annealing of the noise's scale (Table 1's constant process)
+        theta=settings.ou_theta,
+        sigma=settings.ou_sigma,
+        dt=1.0,
+        action_key=(group, "action"),
+        is_init_key="is_init",
+    )
+    exploration = TensorDictSequential(policy, noise)
+    critic = TensorDictModule(
+        _torchrl_critic(obs_dim, n_agents, settings),
+        in_keys=[(group, "observation"), (group, "action")],
+        out_keys=[(group, "state_action_value")],
+    )
+    # target actors and target critics, as MADDPG (TorchRL's default has no target actor)
+    loss = DDPGLoss(actor_network=policy, value_network=critic, delay_actor=True, delay_value=True, loss_function="l2")
+    loss.set_keys(
+        state_action_value=(group, "state_action_value"),
+        reward=(group, "reward"),
+        done=(group, "done"),
+        terminated=(group, "terminated"),
+    )
+    loss.make_value_estimator(ValueEstimators.TD0, gamma=settings.gamma)
+    target_updater = SoftUpdate(loss, tau=settings.tau)
+    actor_optimizer = th.optim.Adam(loss.actor_network_params.flatten_keys().values(), lr=settings.actor_lr)
+    critic_optimizer = th.optim.Adam(loss.value_network_params.flatten_keys().values(), lr=settings.critic_lr)
+    buffer = TensorDictReplayBuffer(
+        storage=LazyTensorStorage(settings.buffer_size), sampler=RandomSampler(), batch_size=settings.batch_size
+    )
+
+    def update() -> None:
+        # the tutorial's order: the actor's step first (its loss holds the critic's weights, which the critic's
+        # step would change in place), then the critic's; both losses come from one forward pass
+        losses = loss(buffer.sample())
+        for name, optimizer in (("loss_actor", actor_optimizer), ("loss_value", critic_optimizer)):
+            losses[name].backward()
+            optimizer.step()
+            optimizer.zero_grad()
+        target_updater.step()
+
+    collector = Collector(
+        env,
+        exploration,
+        frames_per_batch=n_envs,
+        total_frames=steps,
+        init_random_frames=settings.learning_starts,
+    )
+    frames, timed, start = 0, 0, 0.0
+    for batch in collector:
+        buffer.extend(batch.reshape(-1))
+        frames += batch.numel()
+        if frames <= settings.learning_starts:
+            start = time.perf_counter()  # the timer runs from the last random step on
+            continue
+        for _ in range(batch.numel()):
+            update()
+        timed += batch.numel()
+    seconds = time.perf_counter() - start
+    collector.shutdown()
+    start = time.perf_counter()
+    for _ in range(update_reps):
+        update()
+    updates_per_s = update_reps / (time.perf_counter() - start)
+
+    def actors(observations: th.Tensor) -> th.Tensor:
+        return th.tanh(actor_net(observations))  # TanhDelta's deterministic action in [-1, 1]
+
+    return ActorPolicy("TorchRL", actors, n_agents), timed, seconds, updates_per_s
+
+
+# --- driver ---------------------------------------------------------------------------------------------------
+
+IMPLEMENTATIONS: dict[str, tuple[str | None, Callable[..., tuple]]] = {
+    # name: (module it needs, trainer); both batch n envs
+    "sb3-maddpg": (None, train_sb3_maddpg),
+    "TorchRL": ("torchrl", train_torchrl),
+}
+
+#: Peers this benchmark cannot run beside the project's pins, and why (pip's resolver, ``pip install -c
+#: constraints.txt``); docs/benchmarks.md.
+NOT_INSTALLABLE = {
+    "AgileRL 2.58.0": "needs pettingzoo<1.27 (constraints.txt: pettingzoo==1.28.0) and tensordict==0.13.0 "
+    "(torchrl 0.14.1 needs tensordict>=0.14.3,<0.15)",
+    "BenchMARL 1.5.2": "needs torchrl>=0.10,<0.12 (the TorchRL row runs torchrl 0.14.1, the newest)",
+}
+
+
+def run_one(name: str, n_envs: int, seed: int, steps: int, settings: Settings, args: argparse.Namespace) -> RunResult:
+    """Train ``name`` for ``steps`` env steps with ``n_envs`` envs, then evaluate its actors (unless
+    ``args.episodes`` is 0)."""
+    th.set_num_threads(1)
+    trainer = IMPLEMENTATIONS[name][1]
+    start = time.perf_counter()
+    policy, timed, seconds, updates_per_s = trainer(n_envs, seed, steps, settings, args.update_reps)
+    rate = capture_rate(policy, args.episodes, args.eval_max_steps) if args.episodes and n_envs == 1 else None
+    return RunResult(
+        implementation=name,
+        n_envs=n_envs,
+        seed=seed,
+        env_steps=steps,
+        timed_steps=timed,
+        env_steps_per_s=timed / seconds,
+        updates_per_s=updates_per_s,
+        capture_rate=rate,
+        wall_s=time.perf_counter() - start,
+    )
+
+
+def available(only: list[str] | None) -> list[str]:
+    """The implementations that can run here (all of ``only`` if given); prints why the others are skipped."""
+    names = []
+    for name, (module, _) in IMPLEMENTATIONS.items():
+        if only and name not in only:
+            continue
+        if module is None or importlib.util.find_spec(module) is not None:
+            names.append(name)
+        else:
+            print(f"skipped {name}: {module} is not installed (pip install -c constraints.txt -e '.[peers]')")
+    for name, why in NOT_INSTALLABLE.items():
+        print(f"not run: {name} cannot be installed beside the pinned stack: it {why}")
+    return names
+
+
+def print_table(results: list[RunResult], markdown: bool) -> None:
+    """Medians over seeds per (implementation, n_envs), with the ratios against sb3-maddpg at the same n_envs."""
+    groups: dict[tuple[str, int], list[RunResult]] = {}
+    for r in results:
+        groups.setdefault((r.implementation, r.n_envs), []).append(r)
+    medians = {
+        key: (
+            statistics.median(r.env_steps_per_s for r in runs),
+            statistics.median(r.updates_per_s for r in runs),
+            [r.capture_rate for r in runs if r.capture_rate is not None],
+        )
+        for key, runs in groups.items()
+    }
+    header = "| implementation | envs | env-steps/s | vs sb3-maddpg | updates/s alone | vs sb3-maddpg "
+    header += "| capture rate (median; per seed) | seeds |"
+    lines = [header, "|---|---|---|---|---|---|---|---|"]
+    for (name, n_envs), (env_rate, update_rate, rates) in medians.items():
+        base = medians.get(("sb3-maddpg", n_envs))
+        env_ratio = f"{env_rate / base[0]:.2f}x" if base else "-"
+        update_ratio = f"{update_rate / base[1]:.2f}x" if base else "-"
+        capture = "-"
+        if rates:
+            capture = f"{100 * statistics.median(rates):.0f}% ({', '.join(f'{100 * c:.0f}' for c in rates)})"
+        seeds = len(groups[(name, n_envs)])
+        lines.append(
+            f"| {name} | {n_envs} | {env_rate:.0f} | {env_ratio} | {update_rate:.0f} | {update_ratio} "
+            f"| {capture} | {seeds} |"
+        )
+    if markdown:
+        print("\n".join(lines))
+    else:
+        for line in lines[:1] + lines[2:]:
+            print(line.replace("|", " ").strip())
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--steps", type=int, default=10_000, help="env steps per capture run (1 env), warm-up included")
+    parser.add_argument("--learning-starts", type=int, default=2000, help="uniform random steps first (no update)")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    parser.add_argument("--episodes", type=int, default=100, help="evaluation episodes per trained run (0: none)")
+    parser.add_argument("--batched-steps", type=int, default=3000, help="env steps of the 8-env speed runs (1 seed)")
+    parser.add_argument("--update-reps", type=int, default=200, help="updates of the update-only timing")
+    parser.add_argument("--only", nargs="+", help="run only these implementations")
+    parser.add_argument("--markdown", action="store_true", help="print the table as markdown")
+    parser.add_argument("--eval-max-steps", type=int, help=argparse.SUPPRESS)  # (--quick: shorter episodes)
+    parser.add_argument(
+        "--quick", action="store_true", help="CI-sized: 300 steps (200 random), 1 seed, 2 episodes of <= 300 steps"
+    )
+    args = parser.parse_args()
+    if args.quick:
+        args.steps, args.learning_starts, args.seeds, args.episodes = 300, 200, [0], 2
+        args.batched_steps, args.update_reps, args.eval_max_steps = 296, 5, 300
+    settings = Settings(learning_starts=args.learning_starts)
+    th.set_num_threads(1)
+    names = available(args.only)
+    print(
+        f"torch {th.__version__}, 1 thread, {platform.processor() or platform.machine()}, "
+        f"python {sys.version.split()[0]}"
+    )
+    print(f"PursuitEvasionParallelEnv {SCENARIO}; {settings}")
+    plan = [(seed, name, 1, args.steps) for seed in args.seeds for name in names]
+    plan += [(args.seeds[0], name, 8, args.batched_steps) for name in names]
+    results = []
+    start = time.perf_counter()
+    for seed, name, n_envs, steps in plan:
+        result = run_one(name, n_envs, seed, steps, settings, args)
+        results.append(result)
+        rate = "-" if result.capture_rate is None else f"{100 * result.capture_rate:.0f}%"
+        print(
+            f"{name:10s} envs {n_envs} seed {seed}: {result.env_steps_per_s:6.1f} env-steps/s, "
+            f"{result.updates_per_s:6.1f} updates/s alone, capture {rate} ({result.wall_s:.0f} s)",
+            flush=True,
+        )
+    print(f"{args.steps} env steps per capture run ({args.learning_starts} random), {args.episodes} episodes, ", end="")
+    print(f"seeds {args.seeds}; total {time.perf_counter() - start:.0f} s")
+    print_table(results, args.markdown)
+
+
+if __name__ == "__main__":
+    main()
