@@ -382,10 +382,15 @@ def open_storage(url: str, heartbeat_interval: int = 60) -> Any:
                     heartbeat_interval=heartbeat_interval,
                     grace_period=2 * heartbeat_interval,
                 )
-        except (sqlalchemy.exc.IntegrityError, sqlalchemy.exc.ProgrammingError):
+        except (sqlalchemy.exc.IntegrityError, sqlalchemy.exc.ProgrammingError, sqlalchemy.exc.OperationalError) as exc:
             # workers started together race to create Optuna's tables in a new database: the loser retries
-            if attempt == 2:
-                raise
+            # (PostgreSQL says IntegrityError / ProgrammingError, SQLite "OperationalError: table ... already exists")
+            creating = not isinstance(exc, sqlalchemy.exc.OperationalError) or "already exists" in str(exc)
+            if not creating or attempt == 2:
+                reason = str(getattr(exc, "orig", None) or exc).strip().splitlines()[0]
+                raise SweepError(
+                    f"cannot open the study storage {_masked(url)}: {type(exc).__name__}: {reason}"
+                ) from None
             time.sleep(1.0)
         except ImportError:
             raise SweepError(f"cannot open the study storage {_masked(url)}: {_missing_driver(url)}") from None
