@@ -299,7 +299,12 @@ def pooled_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
     return np.tile(low, (n_pursuers, 1)), np.tile(high, (n_pursuers, 1))
 
 
-def relative_observation(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
+def relative_observation(
+    pursuer_poses: np.ndarray,
+    evader_pose: np.ndarray,
+    config: ArenaConfig,
+    circle: tuple[np.ndarray, np.ndarray] | None = None,
+) -> np.ndarray:
     """:func:`pooled_observation` without its world-frame evader position and its control-circle quantities
     (the centre and eq. 13's three distances), 16 values per pursuer i:
 
@@ -316,7 +321,7 @@ def relative_observation(pursuer_poses: np.ndarray, evader_pose: np.ndarray, con
 
     :return: float32 ``[B, N, 16]``.
     """
-    pooled = pooled_observation(pursuer_poses, evader_pose, config)
+    pooled = pooled_observation(pursuer_poses, evader_pose, config, circle)  # the simulator's circle, not a new one
     return np.ascontiguousarray(np.concatenate([pooled[..., 0:8], pooled[..., 12:20]], axis=-1))
 
 
@@ -445,7 +450,7 @@ def observe(
     if observation == "pooled":
         return pooled_observation(pursuer_poses, evader_pose, config, circle)
     if observation == "relative":
-        return relative_observation(pursuer_poses, evader_pose, config)
+        return relative_observation(pursuer_poses, evader_pose, config, circle)
     if observation == "nearest":
         return nearest_observation(pursuer_poses, evader_pose, config)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")
