@@ -3,7 +3,7 @@
 #   sb3-maddpg train zoo_configs/maddpg.yml --env-id PursuitEvasion-Encircle-C3-v0
 #   python -m sb3_maddpg.zoo train --algo maddpg --env PursuitEvasion-Encircle-C3-v0 -conf zoo_configs/maddpg.yml
 #
-# Env ids (registered by sb3_maddpg.common.env_ids, which both commands import): one id per scenario,
+# Env ids (registered by pursuit_evasion.registration when pursuit_evasion is imported, as both commands do): one id per scenario,
 # PursuitEvasion-{Encircle,Standard}-C{1,2,3}-v0 = PursuitEvasion-v0 with condition and reward fixed. One id per
 # scenario rather than env_kwargs blocks because the zoo looks hyper-parameters up by env id and builds its
 # evaluation env from the id alone (the YAML's env_kwargs reach the training env only): with these ids the zoo's

@@ -255,8 +255,8 @@ class ModelPursuerPolicy:
         if n_pursuers != self.n_pursuers and not self.drives_any_number:
             raise ValueError(
                 f"the model controls {self.n_pursuers} pursuers, the scenario has {n_pursuers} (only a shared "
-                "actor without agent index on an N-independent observation, 'body' or 'pooled', drives another "
-                "number)"
+                "actor without agent index on an N-independent observation, one of "
+                f"{list(N_INDEPENDENT_OBSERVATIONS)}, drives another number)"
             )
 
     @property

@@ -42,8 +42,8 @@ class DeployCallback(BaseCallback):
         as ``callback_on_new_best`` of an ``EvalCallback`` it runs on every trigger instead.
     :param n_episodes: episodes per run.
     :param condition: scenario condition of the default fleet (ignored when ``fleet`` is given).
-    :param observation: the model's observation (``"paper"`` | ``"standard"`` | ``"body"`` | ``"pooled"``);
-        ``None``: inferred.
+    :param observation: the model's observation kind (one of
+        :data:`~pursuit_evasion.observations.OBSERVATION_KINDS`); ``None``: inferred from its size.
     :param simulated: run on the simulated fleet of the config (``True``) or on the real robots and
         camera it names (``False``; they start wherever they are).
     :param seed: seed of the simulated starts and noise; run ``k`` uses ``seed + k``.
@@ -84,16 +84,12 @@ class DeployCallback(BaseCallback):
         self.history: list[tuple[int, list[EpisodeResult]]] = []
 
     def _fleet_config(self) -> FleetConfig:
-        policy = self.model.policy
-        observation = self.observation or ModelPursuerPolicy(policy).observation
+        pursuer_policy = ModelPursuerPolicy(self.model.policy)
+        observation = self.observation or pursuer_policy.observation
         if self.fleet is not None:
-            n_model = int(policy.observation_space.shape[0])
-            if len(self.fleet.pursuers) != n_model:
-                raise ValueError(
-                    f"the fleet has {len(self.fleet.pursuers)} pursuers but the model has {n_model} agents"
-                )
+            pursuer_policy.check_pursuer_count(len(self.fleet.pursuers))
             return self.fleet.with_changes(observation=observation)
-        return default_fleet_config(int(policy.observation_space.shape[0]), self.condition, observation, seed=self.seed)
+        return default_fleet_config(pursuer_policy.n_pursuers, self.condition, observation, seed=self.seed)
 
     def _on_step(self) -> bool:
         triggered_by_parent = isinstance(self.parent, EventCallback)

@@ -86,7 +86,7 @@ def test_fleet_must_match_the_model_and_arguments_are_checked(tmp_path):
     model = small_model(tmp_path)
     callback = DeployCallback(fleet=default_fleet_config(n_pursuers=4), max_steps=5)
     callback.init_callback(model)
-    with pytest.raises(ValueError, match="4 pursuers but the model has 3 agents"):
+    with pytest.raises(ValueError, match="the model controls 3 pursuers, the scenario has 4"):
         callback.run_deploy()
     with pytest.raises(ValueError, match="eval_freq"):
         DeployCallback(eval_freq=0)
