@@ -51,3 +51,32 @@ def test_trajectory_is_bit_identical_for_batch_sizes_1_7_64(condition, n_pursuer
     # episodes where the coincident-pursuer cell used to go wrong.
     moved = np.abs(np.diff(poses_64[:, :, -3:-1], axis=1)).sum()
     assert moved > 0
+
+
+@pytest.mark.parametrize(
+    "policy_kwargs",
+    [
+        dict(share_actor=True, append_agent_id=False),
+        dict(share_actor=True, append_agent_id=False, layer_norm=True),
+        dict(),  # one actor per pursuer
+    ],
+)
+def test_policy_action_is_bit_identical_for_any_batch(policy_kwargs):
+    # The simulator's side is above; this is the policy's: BLAS picks its matmul kernel (and its rounding) by
+    # shape, so without the fixed-shape acting path an arena's action changes in the 7th digit with the number
+    # of arenas evaluated beside it (a shared actor already at 2), and its chaotic episode with it.
+    import pursuit_evasion
+    from sb3_maddpg import MADDPG
+
+    env = pursuit_evasion.PursuitEvasionVecEnv(2, seed=0, observation="nearest")
+    model = MADDPG("MlpPolicy", env, seed=0, buffer_size=100, policy_kwargs=dict(net_arch=[64, 64], **policy_kwargs))
+    observations = np.random.default_rng(0).normal(size=(300, 3, env.observation_space.shape[1])).astype(np.float32)
+    reference, _ = model.predict(observations, deterministic=True)
+    for batch in (1, 2, 7, 64, 65, 130):
+        actions, _ = model.predict(observations[:batch], deterministic=True)
+        np.testing.assert_array_equal(actions, reference[:batch], err_msg=f"batch {batch}")
+    # deploy's per-robot path gives each robot the action the joint path gives it
+    for agent in range(3):
+        np.testing.assert_array_equal(
+            model.policy.agent_action(agent, observations[:5, agent]), reference[:5, agent : agent + 1]
+        )

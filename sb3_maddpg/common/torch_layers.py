@@ -87,7 +87,9 @@ class BatchedLinear(nn.Module):
     def forward(self, x: th.Tensor, extra: th.Tensor | None = None, members: slice | None = None) -> th.Tensor:
         """Apply the layers: ``x @ weight + extra @ extra_weight + bias`` per member.
 
-        :param x: ``[M, B, in_features]``, or ``[B, in_features]`` when every member gets the same input.
+        :param x: ``[M, B, in_features]``, or ``[B, in_features]`` when every member gets the same input; a
+            single-member layer also takes ``[G, B, in_features]`` and applies its one member to each of the
+            ``G`` groups.
         :param extra: the second input, ``[M, B, extra_features]`` or ``[B, extra_features]``; required
             exactly when the layer has ``extra_features > 0``.
         :param members: a slice of the members to evaluate (default: all); the leading size of ``x`` and
@@ -99,6 +101,9 @@ class BatchedLinear(nn.Module):
             weight, bias = weight[members], bias[members]
         if x.dim() == 2:
             x = x.unsqueeze(0).expand(weight.shape[0], -1, -1)
+        elif weight.shape[0] == 1 < x.shape[0]:
+            # one member shared by several groups of rows (a shared actor run per agent): broadcast it
+            weight = weight.expand(x.shape[0], -1, -1)
         out = th.baddbmm(bias, x, weight)
         if self.extra_weight is None:
             if extra is not None:
@@ -109,6 +114,8 @@ class BatchedLinear(nn.Module):
         extra_weight = self.extra_weight if members is None else self.extra_weight[members]
         if extra.dim() == 2:
             extra = extra.unsqueeze(0).expand(extra_weight.shape[0], -1, -1)
+        elif extra_weight.shape[0] == 1 < extra.shape[0]:
+            extra_weight = extra_weight.expand(extra.shape[0], -1, -1)
         return th.baddbmm(out, extra, extra_weight)
 
     def extra_repr(self) -> str:

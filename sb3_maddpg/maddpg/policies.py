@@ -29,6 +29,10 @@ DEFAULT_NET_ARCH: dict[str, list[int]] = {"pi": [64, 64], "qf": [256, 128]}
 
 CRITIC_INPUTS: tuple[str, ...] = ("joint", "local")
 
+#: Arenas per matmul when acting (:meth:`MultiAgentActor.act`): a fixed shape makes each arena's action
+#: independent of the number of arenas evaluated together.
+ACTING_CHUNK = 64
+
 #: ``layer_norm`` values: which networks get a LayerNorm after every hidden layer.
 LAYER_NORMS: dict[bool | str, tuple[bool, bool]] = {  # value -> (actor, critic)
     False: (False, False),
@@ -89,14 +93,14 @@ class MultiAgentActor(nn.Module):
         self.activation = activation_fn()
         self.register_buffer("agent_ids", th.eye(n_agents), persistent=False)
 
-    def _mlp(self, x: th.Tensor, members: slice | None = None) -> th.Tensor:
+    def _mlp(self, x: th.Tensor) -> th.Tensor:
         last = len(self.layers) - 1
         for k, layer in enumerate(self.layers):
-            x = layer(x, members=members)
+            x = layer(x)
             if k == last:
                 return x.tanh_()
             if self.norms:
-                x = self.norms[k](x, members=members)
+                x = self.norms[k](x)
             x = activate(x, self.activation)
         return x
 
@@ -110,23 +114,42 @@ class MultiAgentActor(nn.Module):
         x = obs.transpose(0, 1)
         if self.id_dim:
             x = th.cat([x, self.agent_ids[:, None, :].expand(n, batch, n)], dim=-1)
-        if self.share_parameters:
-            x = x.reshape(1, n * batch, x.shape[-1])
-        actions = self._mlp(x)  # [N, B, act_dim], or [1, N * B, act_dim] agent-major for a shared actor
-        return actions.reshape(n, batch, self.act_dim).transpose(0, 1).reshape(batch, n * self.act_dim)
+        # [N, B, act_dim]; a shared actor's one member is broadcast over the N agents rather than run on
+        # [1, N * B] rows, so that agent i's rows have the same shape as with own actors (see :meth:`act`)
+        actions = self._mlp(x)
+        return actions.transpose(0, 1).reshape(batch, n * self.act_dim)
 
-    def forward_agent(self, agent_index: int, obs: th.Tensor) -> th.Tensor:
-        """Agent ``agent_index``'s action in ``[-1, 1]`` from its own observation only.
+    @th.no_grad()
+    def act(self, obs: th.Tensor) -> th.Tensor:
+        """:meth:`forward` for acting, in pieces of :data:`ACTING_CHUNK` arenas (the last one zero-padded).
+
+        BLAS picks its kernel, and with it the float rounding, by the shape of a matmul: without the fixed
+        shape arena ``b``'s action would depend on how many arenas are evaluated beside it, and chaotic
+        pursuit-evasion episodes would part ways at the 7th digit (a 50-episode evaluation would not repeat
+        the first 50 of a 500-episode one). With it, every arena's action is the same whatever the batch.
+
+        :param obs: ``[B, N, obs_dim]``.
+        :return: ``[B, N * act_dim]``, as :meth:`forward`.
+        """
+        batch = obs.shape[0]
+        padding = -batch % ACTING_CHUNK
+        if padding:
+            obs = th.cat([obs, obs.new_zeros(padding, *obs.shape[1:])])
+        return th.cat([self(chunk) for chunk in obs.split(ACTING_CHUNK)])[:batch]
+
+    def act_agent(self, agent_index: int, obs: th.Tensor) -> th.Tensor:
+        """Agent ``agent_index``'s action in ``[-1, 1]`` from its own observation only (decentralised execution).
+
+        It runs :meth:`act` with the other agents' observations zero (each actor reads only its own, so they do
+        not change this one), which makes it the very action the joint path gives that agent, to the bit.
 
         :param agent_index: which agent (0-based).
         :param obs: ``[B, obs_dim]``.
         :return: ``[B, act_dim]``.
         """
-        member = 0 if self.share_parameters else agent_index
-        x = obs
-        if self.id_dim:
-            x = th.cat([x, self.agent_ids[agent_index].expand(obs.shape[0], self.n_agents)], dim=-1)
-        return self._mlp(x[None], members=slice(member, member + 1))[0]
+        joint = obs.new_zeros(obs.shape[0], self.n_agents, obs.shape[1])
+        joint[:, agent_index] = obs
+        return self.act(joint)[:, agent_index * self.act_dim : (agent_index + 1) * self.act_dim]
 
 
 class MultiAgentCritic(nn.Module):
@@ -465,7 +488,7 @@ class MADDPGPolicy(BasePolicy):
     def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
         # The actors are deterministic: ``deterministic`` is ignored (exploration noise is added by the algorithm).
         assert isinstance(observation, th.Tensor)
-        return self.actor(observation.to(self.actor.layers[0].weight.dtype))
+        return self.actor.act(observation.to(self.actor.layers[0].weight.dtype))
 
     def agent_action(self, agent_index: int, observation: np.ndarray) -> np.ndarray:
         """Run actor ``agent_index`` alone on that agent's own observation (decentralised execution).
@@ -489,7 +512,7 @@ class MADDPGPolicy(BasePolicy):
         self.set_training_mode(False)
         with th.no_grad():
             obs_tensor = th.as_tensor(obs.reshape(-1, self.obs_dim), device=self.device)
-            scaled = self.actor.forward_agent(int(agent_index), obs_tensor.to(self.actor.layers[0].weight.dtype))
+            scaled = self.actor.act_agent(int(agent_index), obs_tensor.to(self.actor.layers[0].weight.dtype))
         scaled_np = scaled.cpu().numpy()
         assert isinstance(self.action_space, spaces.Box)
         lo = self.action_space.low.reshape(self.n_agents, self.act_dim)[agent_index]
