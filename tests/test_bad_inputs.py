@@ -168,7 +168,10 @@ YAML_ENTRY_CASES: list[tuple[dict[str, Any], tuple[str, ...]]] = [
         ({key: 0}, (key, "0"))
         for key in ("target_update_interval", "policy_delay", "stats_window_size", "torch_threads")
     ],
-    *[({key: -1}, (key, "-1")) for key in ("target_policy_noise", "target_noise_clip", "action_l2")],
+    *[
+        ({key: -1}, (key, "-1"))
+        for key in ("target_policy_noise", "target_noise_clip", "action_l2", "preactivation_l2")
+    ],
     ({"warmup_policy": "bogus"}, ("warmup_policy", "'bogus'")),
     ({"flush_denormal": "x"}, ("flush_denormal", "'x'")),
     ({"gradients": "bogus"}, ("'gradients'", "accepted")),  # removed with the hand-written gradients

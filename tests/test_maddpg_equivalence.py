@@ -82,13 +82,17 @@ class LoopReference:
         self.n, self.od, self.ad = model.n_agents, model.agent_obs_dim, model.agent_act_dim
 
     def actor(self, net: MultiAgentActor, agent: int, obs_i: th.Tensor) -> th.Tensor:
+        return th.tanh(self.actor_preactivation(net, agent, obs_i))
+
+    def actor_preactivation(self, net: MultiAgentActor, agent: int, obs_i: th.Tensor) -> th.Tensor:
         member = 0 if net.share_parameters else agent
         x = obs_i
         if net.id_dim:
             x = th.cat([x, F.one_hot(th.tensor(agent), self.n).to(x).expand(x.shape[0], -1)], dim=1)
         for k, layer in enumerate(net.layers):
             x = x @ layer.weight[member] + layer.bias[member, 0]
-            x = th.tanh(x) if k == len(net.layers) - 1 else th.relu(self.layer_norm(net, k, member, x))
+            if k < len(net.layers) - 1:
+                x = th.relu(self.layer_norm(net, k, member, x))
         return x
 
     @staticmethod
@@ -215,6 +219,29 @@ def test_action_l2_penalty(name: str) -> None:
         assert_close(g_stacked, g_ref)
     with pytest.raises(ValueError, match="action_l2 must be a number >= 0.0, got -1"):
         make_model({}, action_l2=-1)
+
+
+@pytest.mark.parametrize("name", ["maddpg", "shared", "matd3"])
+def test_preactivation_l2_penalty(name: str) -> None:
+    """``preactivation_l2`` adds ``preactivation_l2 * mean(z_i^2)`` (``mu_i = tanh(z_i)``) to agent i's loss, so an
+    actor deep in saturation, whose critic gradient ``tanh'(z)`` has vanished, is still pulled back."""
+    model = make_model(CONFIGS[name], preactivation_l2=0.5)
+    data = random_batch(seed=7)
+    params = list(model.policy.actor.parameters())
+    per_agent = model.actor_loss(data)
+    loop = LoopReference(model)
+    own = th.stack([loop.actor_preactivation(model.policy.actor, i, data.observations[:, i]) for i in range(N_AGENTS)])
+    expected = loop.actor_losses(data) + 0.5 * own.square().mean(dim=(1, 2))
+    assert_close(per_agent, expected)
+    for g_stacked, g_ref in zip(grads(per_agent.sum(), params), grads(expected.sum(), params), strict=True):
+        assert_close(g_stacked, g_ref)
+    # saturated on purpose: the output layer's bias at 20 gives tanh'(z) ~ 1e-17, only the penalty's gradient is left
+    with th.no_grad():
+        model.policy.actor.layers[-1].bias.fill_(20.0)
+    (bias_grad,) = grads(model.actor_loss(data).sum(), [model.policy.actor.layers[-1].bias])
+    assert (bias_grad > 0).all()  # gradient descent lowers the bias, out of saturation
+    with pytest.raises(ValueError, match="preactivation_l2 must be a number >= 0.0, got -1"):
+        make_model({}, preactivation_l2=-1)
 
 
 def test_any_activation_trains() -> None:

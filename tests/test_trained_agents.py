@@ -29,20 +29,14 @@ def test_shipped_agent_loads_and_matches_its_table(agent):
     table = json.loads((agent / "evaluation.json").read_text())
     rows = table["results"] if isinstance(table, dict) else table
     # The first 50 of the table's 500 episodes (same seed, so the same starts) end exactly as the table says:
-    # the same outcome at the same step (episodes are independent of the batch they run in; tests/
-    # test_batch_independence.py). Condition 1 always, condition 3 where the agent captures (fast to run).
+    # the same outcome at the same step (episodes, simulator and actors alike, are independent of the batch they
+    # run in; tests/test_batch_independence.py). Condition 1 always, condition 3 where the agent captures (fast to run).
     policy = load_pursuer_policy(agent / "model.zip")
     for condition in (1, 3):
         row = next(r for r in rows if r["policy"] in ("model", agent.name) and r["condition"] == condition)
         if condition == 3 and row["capture_rate"] < 0.9:
             continue
         result = evaluate_policy_on_condition(policy, condition=condition, n_episodes=50)
-        if getattr(policy, "drives_any_number", False):
-            # A shared actor runs as one [1, N * B] matmul, whose float32 rounding (6e-8 here) depends on the
-            # batch size; the chaotic episodes then part ways, so only the count is compared, to 3 episodes.
-            table_captures = sum(row["episodes"]["captured"][:50])
-            assert abs(sum(result.episodes["captured"]) - table_captures) <= 3, condition
-            continue
         assert result.episodes["captured"] == row["episodes"]["captured"][:50], condition
         assert result.episodes["time_s"] == row["episodes"]["time_s"][:50], condition
 

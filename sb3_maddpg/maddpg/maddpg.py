@@ -126,6 +126,11 @@ class MADDPG(OffPolicyAlgorithm):
     :param target_noise_clip: Limit of the absolute value of the target policy smoothing noise.
     :param action_l2: Weight of an L2 penalty ``action_l2 * mean(mu_i(o_i)^2)`` on each actor's own scaled
         actions, as in OpenAI Baselines' DDPG+HER; it keeps the actions off the ``tanh`` saturation (paper: 0).
+    :param preactivation_l2: Weight of an L2 penalty ``preactivation_l2 * mean(z_i^2)`` on each actor's output
+        before its ``tanh`` (``mu_i = tanh(z_i)``), as the reference MADDPG code (openai/maddpg: ``p_reg * 1e-3``).
+        Unlike ``action_l2`` it barely touches a bang-bang action (``|z|`` of 2-3 already turns fully) but pulls
+        back an actor gone deep into saturation, where ``tanh'(z)`` is ~0 and the critic's gradient no longer
+        reaches it (paper: 0).
     :param matmul_precision: Precision of the float32 matmuls during ``train`` (torch's ``fp32_precision`` of the
         device's matmul backend, restored after): ``None`` leaves torch's setting alone, ``"ieee"`` exact
         float32, ``"bf16"`` (CPU, oneDNN) bfloat16 products with float32 accumulation, ``"tf32"`` (CUDA).
@@ -175,6 +180,7 @@ class MADDPG(OffPolicyAlgorithm):
         target_policy_noise: float = 0.0,
         target_noise_clip: float = 0.5,
         action_l2: float = 0.0,
+        preactivation_l2: float = 0.0,
         matmul_precision: str | None = None,
         torch_threads: int | None = 1,
         flush_denormal: bool | None = True,
@@ -213,6 +219,7 @@ class MADDPG(OffPolicyAlgorithm):
         _check_number("target_policy_noise", target_policy_noise, 0.0)
         _check_number("target_noise_clip", target_noise_clip, 0.0)
         _check_number("action_l2", action_l2, 0.0)
+        _check_number("preactivation_l2", preactivation_l2, 0.0)
         if torch_threads is not None:
             _check_number("torch_threads", torch_threads, 1, integer=True)
         if flush_denormal is not None and not isinstance(flush_denormal, bool):
@@ -266,6 +273,7 @@ class MADDPG(OffPolicyAlgorithm):
         self.target_policy_noise = target_policy_noise
         self.target_noise_clip = target_noise_clip
         self.action_l2 = float(action_l2)
+        self.preactivation_l2 = float(preactivation_l2)
         self.warmup_policy = warmup_policy
         self.matmul_precision = matmul_precision
         self.torch_threads = torch_threads
@@ -446,7 +454,7 @@ class MADDPG(OffPolicyAlgorithm):
 
     def actor_loss(self, replay_data: ReplayBufferSamples) -> th.Tensor:
         """Every agent's actor loss of equation (6), ``-mean_b Q_{i,1}(x, a_1, .., mu_i(o_i), .., a_N)``, plus
-        ``action_l2 * mean(mu_i(o_i)^2)``.
+        ``action_l2 * mean(mu_i(o_i)^2)`` and ``preactivation_l2 * mean(z_i(o_i)^2)`` (``mu_i = tanh(z_i)``).
 
         Actor ``i`` only appears in its own agent's critic input, so one backward pass of the sum gives every
         actor the gradient of its own objective.
@@ -455,12 +463,16 @@ class MADDPG(OffPolicyAlgorithm):
         :return: the per-agent losses ``[N]`` (differentiable).
         """
         obs = replay_data.observations.to(self._param_dtype())
-        actions = self.actor(obs)
+        preactivations = self.actor.preactivations(obs)
+        actions = preactivations.tanh()
         joint = self.joint_actions_for_actor_update(replay_data.actions.to(obs.dtype), actions)
         per_agent = -self.critic(obs, joint, n_copies=1)[0].mean(dim=1)
         if self.action_l2 > 0:
             own = actions.reshape(obs.shape[0], self.n_agents, self.agent_act_dim)
             per_agent = per_agent + self.action_l2 * own.square().mean(dim=(0, 2))
+        if self.preactivation_l2 > 0:
+            own = preactivations.reshape(obs.shape[0], self.n_agents, self.agent_act_dim)
+            per_agent = per_agent + self.preactivation_l2 * own.square().mean(dim=(0, 2))
         return per_agent
 
     def train(self, gradient_steps: int, batch_size: int = 256) -> None:

@@ -93,16 +93,27 @@ class MultiAgentActor(nn.Module):
         self.activation = activation_fn()
         self.register_buffer("agent_ids", th.eye(n_agents), persistent=False)
 
-    def _mlp(self, x: th.Tensor) -> th.Tensor:
+    def preactivations(self, obs: th.Tensor) -> th.Tensor:
+        """All agents' outputs before the ``tanh`` that squashes them into actions (``mu = tanh(z)``).
+
+        :param obs: ``[B, N, obs_dim]``.
+        :return: ``[B, N * act_dim]`` (agent ``i``'s in columns ``i * act_dim:(i + 1) * act_dim``).
+        """
+        batch, n = obs.shape[0], self.n_agents
+        x = obs.transpose(0, 1)
+        if self.id_dim:
+            x = th.cat([x, self.agent_ids[:, None, :].expand(n, batch, n)], dim=-1)
+        # [N, B, .]: a shared actor's one member is broadcast over the N agents rather than run on
+        # [1, N * B] rows, so that agent i's rows have the same shape as with own actors (see :meth:`act`)
         last = len(self.layers) - 1
         for k, layer in enumerate(self.layers):
             x = layer(x)
             if k == last:
-                return x.tanh_()
+                break
             if self.norms:
                 x = self.norms[k](x)
             x = activate(x, self.activation)
-        return x
+        return x.transpose(0, 1).reshape(batch, n * self.act_dim)
 
     def forward(self, obs: th.Tensor) -> th.Tensor:
         """All agents' actions in ``[-1, 1]``.
@@ -110,14 +121,7 @@ class MultiAgentActor(nn.Module):
         :param obs: ``[B, N, obs_dim]``.
         :return: ``[B, N * act_dim]`` (agent ``i``'s action in columns ``i * act_dim:(i + 1) * act_dim``).
         """
-        batch, n = obs.shape[0], self.n_agents
-        x = obs.transpose(0, 1)
-        if self.id_dim:
-            x = th.cat([x, self.agent_ids[:, None, :].expand(n, batch, n)], dim=-1)
-        # [N, B, act_dim]; a shared actor's one member is broadcast over the N agents rather than run on
-        # [1, N * B] rows, so that agent i's rows have the same shape as with own actors (see :meth:`act`)
-        actions = self._mlp(x)
-        return actions.transpose(0, 1).reshape(batch, n * self.act_dim)
+        return self.preactivations(obs).tanh()
 
     @th.no_grad()
     def act(self, obs: th.Tensor) -> th.Tensor:
