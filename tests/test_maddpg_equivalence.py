@@ -204,44 +204,33 @@ def test_critic_loss_and_gradients_match_loop(name: str) -> None:
         assert_close(g_stacked, g_loop)
 
 
+@pytest.mark.parametrize("penalty", ["action_l2", "preactivation_l2"])
 @pytest.mark.parametrize("name", ["maddpg", "shared", "local_critics", "matd3"])
-def test_action_l2_penalty(name: str) -> None:
-    """``action_l2`` adds ``action_l2 * mean(mu_i^2)`` to agent i's loss."""
-    model = make_model(CONFIGS[name], action_l2=0.5)
+def test_actor_output_penalty(name: str, penalty: str) -> None:
+    """``action_l2`` adds ``action_l2 * mean(mu_i^2)`` to agent i's loss, ``preactivation_l2`` adds
+    ``preactivation_l2 * mean(z_i^2)`` (``mu_i = tanh(z_i)``)."""
+    model = make_model(CONFIGS[name], **{penalty: 0.5})
     data = random_batch(seed=7)
     params = list(model.policy.actor.parameters())
     per_agent = model.actor_loss(data)
     loop = LoopReference(model)
-    own = th.stack([loop.actor(model.policy.actor, i, data.observations[:, i]) for i in range(N_AGENTS)])
+    output = loop.actor if penalty == "action_l2" else loop.actor_preactivation
+    own = th.stack([output(model.policy.actor, i, data.observations[:, i]) for i in range(N_AGENTS)])
     expected = loop.actor_losses(data) + 0.5 * own.square().mean(dim=(1, 2))
     assert_close(per_agent, expected)
     for g_stacked, g_ref in zip(grads(per_agent.sum(), params), grads(expected.sum(), params), strict=True):
         assert_close(g_stacked, g_ref)
-    with pytest.raises(ValueError, match="action_l2 must be a number >= 0.0, got -1"):
-        make_model({}, action_l2=-1)
+    with pytest.raises(ValueError, match=f"{penalty} must be a number >= 0.0, got -1"):
+        make_model({}, **{penalty: -1})
 
 
-@pytest.mark.parametrize("name", ["maddpg", "shared", "matd3"])
-def test_preactivation_l2_penalty(name: str) -> None:
-    """``preactivation_l2`` adds ``preactivation_l2 * mean(z_i^2)`` (``mu_i = tanh(z_i)``) to agent i's loss, so an
-    actor deep in saturation, whose critic gradient ``tanh'(z)`` has vanished, is still pulled back."""
-    model = make_model(CONFIGS[name], preactivation_l2=0.5)
-    data = random_batch(seed=7)
-    params = list(model.policy.actor.parameters())
-    per_agent = model.actor_loss(data)
-    loop = LoopReference(model)
-    own = th.stack([loop.actor_preactivation(model.policy.actor, i, data.observations[:, i]) for i in range(N_AGENTS)])
-    expected = loop.actor_losses(data) + 0.5 * own.square().mean(dim=(1, 2))
-    assert_close(per_agent, expected)
-    for g_stacked, g_ref in zip(grads(per_agent.sum(), params), grads(expected.sum(), params), strict=True):
-        assert_close(g_stacked, g_ref)
-    # saturated on purpose: the output layer's bias at 20 gives tanh'(z) ~ 1e-17, only the penalty's gradient is left
+def test_preactivation_l2_pulls_a_saturated_actor_back() -> None:
+    """Deep in saturation the critic's gradient ``tanh'(z)`` has vanished; the pre-activation penalty's is left."""
+    model = make_model(CONFIGS["shared"], preactivation_l2=1e-3)
     with th.no_grad():
-        model.policy.actor.layers[-1].bias.fill_(20.0)
-    (bias_grad,) = grads(model.actor_loss(data).sum(), [model.policy.actor.layers[-1].bias])
-    assert (bias_grad > 0).all()  # gradient descent lowers the bias, out of saturation
-    with pytest.raises(ValueError, match="preactivation_l2 must be a number >= 0.0, got -1"):
-        make_model({}, preactivation_l2=-1)
+        model.policy.actor.layers[-1].bias.fill_(20.0)  # tanh'(z) ~ 1e-17
+    (bias_grad,) = grads(model.actor_loss(random_batch(seed=7)).sum(), [model.policy.actor.layers[-1].bias])
+    assert (bias_grad > 1e-3).all()  # gradient descent lowers the bias, out of saturation
 
 
 def test_any_activation_trains() -> None:
