@@ -151,8 +151,9 @@ class PursuitEvasionSimulator:
     :param reward: ``"encircle"`` (eqs. 9-13) or ``"standard"`` (the baseline's reward and observation).
     :param evader: a registered evader name or a callable (see :mod:`pursuit_evasion.evaders`).
     :param n_arenas: number of arenas B.
-    :param observation: ``"paper"`` (eq. 13), ``"standard"``, ``"body"`` or ``"pooled"`` (see
-        :mod:`pursuit_evasion.observations`); ``None``: the reward's own (eq. 13 with the incircle reward).
+    :param observation: ``"paper"`` (eq. 13), ``"standard"``, or one of the N-independent body-frame kinds
+        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"`` (:data:`~.observations.OBSERVATION_KINDS`);
+        ``None``: the reward's own (eq. 13 with the incircle reward).
     """
 
     def __init__(

@@ -60,8 +60,9 @@ class PursuitEvasionEnv(gym.Env):
         callable ``(evader_pose [B,3], pursuer_poses [B,N,3], ctx) -> turn [B]``.
     :param evader_training_scale: factor on the evader's max turn rate (0.5 = the paper's training curriculum).
     :param render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
-    :param observation: ``"paper"`` (eq. 13), ``"standard"``, ``"body"`` or ``"pooled"`` (both N-independent,
-        body frame; see :mod:`pursuit_evasion.observations`); ``None``: the reward's own.
+    :param observation: ``"paper"`` (eq. 13), ``"standard"``, or one of the N-independent body-frame kinds
+        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"`` (:data:`~.observations.OBSERVATION_KINDS`);
+        ``None``: the reward's own.
     :param config_overrides: any other :class:`~pursuit_evasion.config.ArenaConfig` field (explicit speeds,
         ``max_steps``, reward constants ...).
     """

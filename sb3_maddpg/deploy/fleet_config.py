@@ -413,7 +413,8 @@ class FleetConfig:
     :param arena_radius: radius of the physical arena, metres.
     :param arena_centre: arena centre in the tracking frame, metres.
     :param condition: Table 3 condition of the scenario (1, 2, 3): sets the evader's speed ratio.
-    :param observation: observation the policy reads, ``"paper"`` (eq. 13), ``"standard"``, ``"body"`` or ``"pooled"``.
+    :param observation: observation kind the policy reads (one of
+        :data:`pursuit_evasion.observations.OBSERVATION_KINDS`).
     :param evader_policy: scripted evader name (``pursuit_evasion.evaders``) for a scripted evader.
     :param max_steps: episode limit in simulator steps (real limit = max_steps x control period).
     :param camera: the overhead camera.
