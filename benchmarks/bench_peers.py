@@ -9,7 +9,8 @@ steps): actor 64-64 (ReLU, tanh output), critic joint observation -> 256 -> conc
 targets updated every update with tau 0.005, Table 1's OU noise (x <- 0.85 x + N(0, 0.2^2) per step, restarted
 at every episode), ``learning_starts`` uniform random steps first, then 1 gradient update per env step, one torch
 thread. "n envs": the peer's own batching of n copies of the env (sb3-maddpg: ``PursuitEvasionVecEnv`` with n
-arenas and ``gradient_steps=n``; TorchRL: ``SerialEnv``), still 1 update per env step.
+arenas and ``gradient_steps=n``; TorchRL: ``SerialEnv``; AgileRL: ``AsyncPettingZooVecEnv``, its only batching, n
+worker processes), still 1 update per env step.
 
 For each implementation it prints env-steps/s over the timed part of training (every step with its update),
 updates/s alone (the update on the filled buffer, no env) and the capture rate of ``--episodes`` evaluation
@@ -22,8 +23,11 @@ processes hits them alike.
     python benchmarks/bench_peers.py --quick                     # CI-sized: a few hundred steps, 1 seed
     python benchmarks/bench_peers.py --markdown                  # the full run (docs/benchmarks.md)
 
-Needs the ``peers`` extra (``pip install -c constraints.txt -e ".[peers]"``: torchrl). AgileRL and BenchMARL
-cannot be installed beside the project's pins (:data:`NOT_INSTALLABLE`, docs/benchmarks.md).
+TorchRL is the ``peers`` extra (``pip install -c constraints.txt -e ".[peers]"``). AgileRL cannot be installed
+beside the project's pins: it runs in a venv of its own, with the project installed there too
+(``benchmarks/constraints-agilerl.txt``, :data:`OWN_VENV`; docs/benchmarks.md has the commands). Each run takes
+the implementations importable in its interpreter and names the others; BenchMARL has no adapter
+(:data:`NOT_RUN`).
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ from typing import Any
 
 import numpy as np
 import torch as th
+from pettingzoo import ParallelEnv
 
 from pursuit_evasion.config import ArenaConfig
 from pursuit_evasion.parallel_env import PursuitEvasionParallelEnv
@@ -338,20 +343,203 @@ def train_torchrl(n_envs: int, seed: int, steps: int, settings: Settings, update
     return ActorPolicy("TorchRL", actors, n_agents), timed, seconds, updates_per_s
 
 
+# --- AgileRL --------------------------------------------------------------------------------------------------
+
+
+class UngroupedAgents(ParallelEnv):
+    """``env`` with agent ids ``pursuer0 ..`` for ``pursuer_0 ..``, nothing else changed.
+
+    AgileRL reads ids of the form ``<group>_<index>`` as one group of homogeneous agents and gives the group one
+    shared actor and one shared critic (its documentation's "Agent Definitions"); ids without the ``_<index>``
+    give each pursuer its own actor and critic, as in the other implementations here.
+    """
+
+    def __init__(self, env: ParallelEnv) -> None:
+        self.env = env
+        self.metadata = env.metadata
+        self._inner = {agent.replace("_", ""): agent for agent in env.possible_agents}
+        self._outer = {inner: outer for outer, inner in self._inner.items()}
+        self.possible_agents = list(self._inner)
+
+    @property
+    def agents(self) -> list[str]:  # type: ignore[override]
+        return [self._outer[agent] for agent in self.env.agents]
+
+    def observation_space(self, agent: str) -> Any:
+        return self.env.observation_space(self._inner[agent])
+
+    def action_space(self, agent: str) -> Any:
+        return self.env.action_space(self._inner[agent])
+
+    def _rename(self, values: dict[str, Any]) -> dict[str, Any]:
+        return {self._outer[agent]: value for agent, value in values.items()}
+
+    def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict, dict]:
+        obs, infos = self.env.reset(seed=seed, options=options)
+        return self._rename(obs), self._rename(infos)
+
+    def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
+        results = self.env.step({self._inner[agent]: action for agent, action in actions.items()})
+        return tuple(self._rename(values) for values in results)  # type: ignore[return-value]
+
+    def close(self) -> None:
+        self.env.close()
+
+
+def train_agilerl(n_envs: int, seed: int, steps: int, settings: Settings, update_reps: int) -> tuple:
+    """AgileRL's MADDPG, driven as its own off-policy multi-agent loop (``train_multi_agent_off_policy``) drives
+    it, without the evolutionary population: ``PzDummyVecEnv`` around the parallel env (``AsyncPettingZooVecEnv``
+    of ``n_envs`` worker processes for n envs), ``agent.get_action`` -> ``env.step`` -> ``MultiAgentTransition``
+    into its ``ReplayBuffer`` (``done`` = termination), ``n_envs // learn_step`` calls of ``agent.learn`` on
+    ``memory.sample(batch_size)`` per step, ``reset_action_noise`` for the envs whose episode ended. Its OU noise
+    with ``theta=0.15, expl_noise=0.2, dt=1`` is Table 1's process. ``learning_starts`` uniform random steps first
+    (AgileRL's loop has ``learning_delay`` but acts with the noisy actors during it).
+
+    The networks are AgileRL's own classes passed as ``actor_networks`` / ``critic_networks``, because its default
+    builds the critic from the actor's config: actor ``DeterministicActor`` (an encoder MLP then a head MLP, each
+    with at least one hidden layer): obs -> 64 (ReLU) -> 64 (linear latent) -> 64 (ReLU) -> 1 (tanh), the 64-64
+    actor's functions with its middle layer factored into two linear maps; critic ``ContinuousQNetwork``: joint
+    observation -> 256 (ReLU) -> concat joint action -> 128 (ReLU) -> 1, as in the other implementations. No layer
+    norm (AgileRL's MLPs default to it).
+
+    :return: as :func:`train_sb3_maddpg`.
+    """
+    from agilerl.algorithms import MADDPG as AgileMADDPG
+    from agilerl.components.data import MultiAgentTransition, transition_to_tensordict
+    from agilerl.components.replay_buffer import ReplayBuffer
+    from agilerl.networks import ContinuousQNetwork, DeterministicActor
+    from agilerl.utils.algo_utils import concatenate_spaces
+    from agilerl.vector import AsyncPettingZooVecEnv, PzDummyVecEnv
+    from gymnasium import spaces
+
+    th.manual_seed(seed)
+    rng = np.random.default_rng(seed)
+    if n_envs == 1:
+        env = PzDummyVecEnv(UngroupedAgents(make_parallel_env()))
+    else:
+        env = AsyncPettingZooVecEnv([lambda: UngroupedAgents(make_parallel_env()) for _ in range(n_envs)])
+    agent_ids = list(env.possible_agents)
+    observation_spaces = [env.single_observation_space(agent) for agent in agent_ids]
+    action_spaces = [env.single_action_space(agent) for agent in agent_ids]
+    first, second = settings.critic_layers
+    hidden = list(settings.actor_layers)
+    actors = [
+        DeterministicActor(
+            observation_space,
+            action_space,
+            encoder_config={
+                "hidden_size": hidden[:1],
+                "activation": "ReLU",
+                "output_activation": "Identity",
+                "layer_norm": False,
+            },
+            head_config={"hidden_size": hidden[1:], "activation": "ReLU", "layer_norm": False},
+            latent_dim=hidden[0],
+        )
+        for observation_space, action_space in zip(observation_spaces, action_spaces, strict=True)
+    ]
+    for actor in actors:
+        actor.encoder.disable_mutations()
+    joint_observation = spaces.Dict(dict(zip(agent_ids, observation_spaces, strict=True)))
+    critics = [
+        ContinuousQNetwork(
+            joint_observation,
+            concatenate_spaces(action_spaces),
+            head_config={"hidden_size": [second], "activation": "ReLU", "layer_norm": False},
+            latent_dim=first,
+            max_latent_dim=first,
+        )
+        for _ in agent_ids
+    ]
+    agent = AgileMADDPG(
+        observation_spaces,
+        action_spaces,
+        agent_ids=agent_ids,
+        O_U_noise=True,
+        expl_noise=settings.ou_sigma,
+        vect_noise_dim=n_envs,
+        theta=settings.ou_theta,
+        dt=1.0,
+        batch_size=settings.batch_size,
+        lr_actor=settings.actor_lr,
+        lr_critic=settings.critic_lr,
+        learn_step=1,
+        gamma=settings.gamma,
+        tau=settings.tau,
+        actor_networks=actors,
+        critic_networks=critics,
+    )
+    agent.set_training_mode(True)
+    memory = ReplayBuffer(settings.buffer_size)
+
+    def update() -> None:
+        agent.learn(memory.sample(agent.batch_size))
+
+    obs, info = env.reset(seed=seed)
+    frames, timed, start = 0, 0, 0.0
+    while frames < steps:
+        if frames < settings.learning_starts:
+            raw_action = {a: rng.uniform(-1.0, 1.0, (n_envs, 1)).astype(np.float32) for a in agent_ids}
+            action = raw_action  # the action spaces are [-1, 1]: AgileRL's rescaling is the identity
+        else:
+            action, raw_action = agent.get_action(obs=obs, infos=info)
+        next_obs, reward, termination, truncation, info = env.step(action)
+        transition = transition_to_tensordict(
+            MultiAgentTransition(obs=obs, action=raw_action, reward=reward, next_obs=next_obs, done=termination)
+        )
+        transition.batch_size = th.Size([n_envs])
+        memory.add(transition)
+        if frames >= settings.learning_starts:
+            for _ in range(n_envs // agent.learn_step):
+                update()
+            timed += n_envs
+        elif frames + n_envs >= settings.learning_starts:
+            start = time.perf_counter()  # the timer runs from the last random step on
+        frames += n_envs
+        obs = next_obs
+        done = np.logical_or(
+            np.stack([np.asarray(termination[a], dtype=bool) for a in agent_ids]),
+            np.stack([np.asarray(truncation[a], dtype=bool) for a in agent_ids]),
+        ).all(axis=0)
+        agent.reset_action_noise(list(np.flatnonzero(done)))
+    seconds = time.perf_counter() - start
+    env.close()
+    start = time.perf_counter()
+    for _ in range(update_reps):
+        update()
+    updates_per_s = update_reps / (time.perf_counter() - start)
+    trained = [agent.actors[a].eval() for a in agent_ids]
+
+    def joint_actors(observations: th.Tensor) -> th.Tensor:
+        return th.stack([actor(observations[:, i]) for i, actor in enumerate(trained)], dim=1)
+
+    return ActorPolicy("AgileRL", joint_actors, len(agent_ids)), timed, seconds, updates_per_s
+
+
 # --- driver ---------------------------------------------------------------------------------------------------
 
 IMPLEMENTATIONS: dict[str, tuple[str | None, Callable[..., tuple]]] = {
     # name: (module it needs, trainer); both batch n envs
     "sb3-maddpg": (None, train_sb3_maddpg),
     "TorchRL": ("torchrl", train_torchrl),
+    "AgileRL": ("agilerl", train_agilerl),
 }
 
-#: Peers this benchmark cannot run beside the project's pins, and why (pip's resolver, ``pip install -c
-#: constraints.txt``); docs/benchmarks.md.
-NOT_INSTALLABLE = {
-    "AgileRL 2.58.0": "needs pettingzoo<1.27 (constraints.txt: pettingzoo==1.28.0) and tensordict==0.13.0 "
-    "(torchrl 0.14.1 needs tensordict>=0.14.3,<0.15)",
-    "BenchMARL 1.5.2": "needs torchrl>=0.10,<0.12 (the TorchRL row runs torchrl 0.14.1, the newest)",
+#: Peers that cannot be installed beside constraints.txt's pins (pip's resolver), so each runs in a venv of its own
+#: that pins its versions in the file named (with the project installed there too; docs/benchmarks.md has the
+#: commands). Where the peer is not importable, the run says so and goes on without it.
+OWN_VENV = {
+    "AgileRL": (
+        "agilerl 2.58.0 needs pettingzoo<1.27 (constraints.txt: pettingzoo==1.28.0) and tensordict==0.13.0 "
+        "(torchrl 0.14.1 needs tensordict>=0.14.3,<0.15)",
+        "benchmarks/constraints-agilerl.txt",
+    ),
+}
+
+#: Peers with no adapter here, and why.
+NOT_RUN = {
+    "BenchMARL 1.5.2": "needs torchrl>=0.10,<0.12 (the TorchRL row runs torchrl 0.14.1, the newest), so it would "
+    "need a venv of its own, and our env a BenchMARL Task class; not written (docs/benchmarks.md)",
 }
 
 
@@ -377,17 +565,26 @@ def run_one(name: str, n_envs: int, seed: int, steps: int, settings: Settings, a
 
 
 def available(only: list[str] | None) -> list[str]:
-    """The implementations that can run here (all of ``only`` if given); prints why the others are skipped."""
+    """The implementations that can run in this interpreter (of ``only`` if given); prints which cannot, and why."""
     names = []
     for name, (module, _) in IMPLEMENTATIONS.items():
         if only and name not in only:
             continue
         if module is None or importlib.util.find_spec(module) is not None:
             names.append(name)
+        elif name in OWN_VENV:
+            why, constraints = OWN_VENV[name]
+            print(
+                f"not run: {name}: {module} is not importable in this interpreter. It cannot be installed beside "
+                f"constraints.txt ({why}); it runs in a venv of its own ({constraints}, docs/benchmarks.md)"
+            )
         else:
-            print(f"skipped {name}: {module} is not installed (pip install -c constraints.txt -e '.[peers]')")
-    for name, why in NOT_INSTALLABLE.items():
-        print(f"not run: {name} cannot be installed beside the pinned stack: it {why}")
+            print(
+                f"not run: {name}: {module} is not importable in this interpreter (pip install -c constraints.txt "
+                f"-e '.[peers]' in the project's venv)"
+            )
+    for name, why in NOT_RUN.items():
+        print(f"not run: {name}: {why}")
     return names
 
 

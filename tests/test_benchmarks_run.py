@@ -54,4 +54,12 @@ def test_bench_peers_quick():
     pytest.importorskip("torchrl", reason="the [peers] extra (torchrl) is not installed")
     out = _run("bench_peers.py", "--quick", "--markdown", timeout=600)
     assert "| sb3-maddpg | 1 |" in out and "| TorchRL | 1 |" in out and "| TorchRL | 8 |" in out
-    assert "not run: AgileRL" in out
+    assert "not run: AgileRL: agilerl is not importable" in out and "constraints-agilerl.txt" in out
+
+
+def test_bench_peers_quick_agilerl():
+    """AgileRL's row, in AgileRL's own venv (benchmarks/constraints-agilerl.txt; docs/benchmarks.md); skipped
+    elsewhere."""
+    pytest.importorskip("agilerl", reason="AgileRL runs in a venv of its own (benchmarks/constraints-agilerl.txt)")
+    out = _run("bench_peers.py", "--quick", "--markdown", "--only", "sb3-maddpg", "AgileRL", timeout=600)
+    assert "| sb3-maddpg | 1 |" in out and "| AgileRL | 1 |" in out and "| AgileRL | 8 |" in out
