@@ -1,5 +1,5 @@
-"""Peer benchmark: sb3-maddpg vs the MADDPG implementations a user would pick instead (TorchRL, AgileRL), on one
-scenario, in one run.
+"""Peer benchmark: sb3-maddpg vs the MADDPG implementations a user would pick instead (TorchRL, AgileRL, BenchMARL),
+on one scenario, in one run.
 
 Scenario for all: ``PursuitEvasionParallelEnv`` (PettingZoo parallel API; sb3-maddpg drives the same simulator
 core through ``PursuitEvasionVecEnv``), condition 1, the standard solution's reward and observation, the training
@@ -9,8 +9,8 @@ steps): actor 64-64 (ReLU, tanh output), critic joint observation -> 256 -> conc
 targets updated every update with tau 0.005, Table 1's OU noise (x <- 0.85 x + N(0, 0.2^2) per step, restarted
 at every episode), ``learning_starts`` uniform random steps first, then 1 gradient update per env step, one torch
 thread. "n envs": the peer's own batching of n copies of the env (sb3-maddpg: ``PursuitEvasionVecEnv`` with n
-arenas and ``gradient_steps=n``; TorchRL: ``SerialEnv``; AgileRL: ``AsyncPettingZooVecEnv``, its only batching, n
-worker processes), still 1 update per env step.
+arenas and ``gradient_steps=n``; TorchRL and BenchMARL: ``SerialEnv``; AgileRL: ``AsyncPettingZooVecEnv``, its only
+batching, n worker processes), still 1 update per env step.
 
 For each implementation it prints env-steps/s over the timed part of training (every step with its update),
 updates/s alone (the update on the filled buffer, no env) and the capture rate of ``--episodes`` evaluation
@@ -23,11 +23,11 @@ processes hits them alike.
     python benchmarks/bench_peers.py --quick                     # CI-sized: a few hundred steps, 1 seed
     python benchmarks/bench_peers.py --markdown                  # the full run (docs/benchmarks.md)
 
-TorchRL is the ``peers`` extra (``pip install -c constraints.txt -e ".[peers]"``). AgileRL cannot be installed
-beside the project's pins: it runs in a venv of its own, with the project installed there too
-(``benchmarks/constraints-agilerl.txt``, :data:`OWN_VENV`; docs/benchmarks.md has the commands). Each run takes
-the implementations importable in its interpreter and names the others; BenchMARL has no adapter
-(:data:`NOT_RUN`).
+TorchRL is the ``peers`` extra (``pip install -c constraints.txt -e ".[peers]"``). AgileRL and BenchMARL cannot be
+installed beside the project's pins: each runs in a venv of its own, with the project installed there too
+(``benchmarks/constraints-agilerl.txt``, ``benchmarks/constraints-benchmarl.txt``, :data:`OWN_VENV`;
+docs/benchmarks.md has the commands). Each run takes the implementations importable in its interpreter and names
+the others.
 """
 
 from __future__ import annotations
@@ -516,6 +516,134 @@ def train_agilerl(n_envs: int, seed: int, steps: int, settings: Settings, update
     return ActorPolicy("AgileRL", joint_actors, len(agent_ids)), timed, seconds, updates_per_s
 
 
+# --- BenchMARL ------------------------------------------------------------------------------------------------
+
+if importlib.util.find_spec("benchmarl") is not None:  # its Experiment pickles the task and the callbacks
+    from benchmarl.environments.pettingzoo.common import PettingZooClass
+    from benchmarl.experiment.callback import Callback
+
+    class PursuitEvasionTask(PettingZooClass):
+        """The benchmark's scenario as a BenchMARL task: TorchRL's ``PettingZooWrapper`` around the parallel env
+        (one group, ``pursuer``), continuous actions, no global state, 2,500-step episodes."""
+
+        def get_env_fun(self, num_envs: int, continuous_actions: bool, seed: int | None, device: Any) -> Callable:
+            from torchrl.envs import PettingZooWrapper
+
+            return lambda: PettingZooWrapper(make_parallel_env(), categorical_actions=True, seed=seed, device=device)
+
+        def supports_continuous_actions(self) -> bool:
+            return True
+
+        def supports_discrete_actions(self) -> bool:
+            return False
+
+        def has_state(self) -> bool:
+            return False
+
+        def has_render(self, env: Any) -> bool:
+            return False
+
+        def max_steps(self, env: Any) -> int:
+            return 2500
+
+        @staticmethod
+        def env_name() -> str:
+            return "pursuit_evasion"
+
+    class BenchmarlTimer(Callback):
+        """Wall time from the last of ``learning_starts`` random steps to the end of the experiment."""
+
+        def __init__(self, learning_starts: int) -> None:
+            super().__init__()
+            self.learning_starts = learning_starts
+            self.frames, self.start = 0, 0.0
+
+        def on_batch_collected(self, batch: Any) -> None:
+            self.frames += batch.numel()
+            if self.frames <= self.learning_starts:
+                self.start = time.perf_counter()
+
+
+def train_benchmarl(n_envs: int, seed: int, steps: int, settings: Settings, update_reps: int) -> tuple:
+    """BenchMARL's MADDPG through its ``Experiment``, as its "creating a new task" example adds an env: a
+    ``TaskClass`` (here the PettingZoo one's, with ``get_env_fun`` returning TorchRL's ``PettingZooWrapper``
+    around the parallel env), ``MaddpgConfig(share_param_critic=False, delay_value=True)``, ``MlpConfig`` actor
+    and critic, ``ExperimentConfig`` with ``off_policy_collected_frames_per_batch = n_envs`` (``SerialEnv`` of
+    ``n_envs`` envs, BenchMARL's batching of a non-vectorised env) and ``off_policy_n_optimizer_steps = n_envs``:
+    1 update per env step. BenchMARL's MADDPG explores with ``AdditiveGaussianModule`` (no OU noise): its sigma
+    held at 0.2. It has one learning rate: the critic's optimizer is set to 3e-4 after the experiment is built.
+
+    :return: as :func:`train_sb3_maddpg`.
+    """
+    import tempfile
+
+    from benchmarl.algorithms import MaddpgConfig
+    from benchmarl.experiment import Experiment, ExperimentConfig
+    from benchmarl.models.mlp import MlpConfig
+    from tensordict import TensorDict
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    config = ExperimentConfig.get_from_yaml()
+    config.sampling_device = config.train_device = config.buffer_device = "cpu"
+    config.share_policy_params = False
+    config.gamma = settings.gamma
+    config.lr = settings.actor_lr
+    config.adam_eps = 1e-8  # torch's (and SB3's) default; BenchMARL's is 1e-6
+    config.clip_grad_val = None  # no gradient clipping, as the others
+    config.polyak_tau = settings.tau
+    config.exploration_eps_init = config.exploration_eps_end = settings.ou_sigma
+    config.max_n_frames = steps
+    config.off_policy_collected_frames_per_batch = n_envs
+    config.off_policy_n_envs_per_worker = n_envs
+    config.off_policy_n_optimizer_steps = n_envs
+    config.off_policy_train_batch_size = settings.batch_size
+    config.off_policy_memory_size = settings.buffer_size
+    config.off_policy_init_random_frames = settings.learning_starts
+    config.evaluation = False
+    config.render = False
+    config.loggers = []
+    config.create_json = False
+    config.checkpoint_at_end = False
+    config.save_folder = tempfile.mkdtemp(prefix="bench_peers_benchmarl_")
+
+    def mlp(cells: list[int]) -> MlpConfig:
+        return MlpConfig(num_cells=cells, layer_class=th.nn.Linear, activation_class=th.nn.ReLU)
+
+    timer = BenchmarlTimer(settings.learning_starts)
+    experiment = Experiment(
+        task=PursuitEvasionTask("PURSUIT_EVASION", {}),
+        algorithm_config=MaddpgConfig(
+            share_param_critic=False, loss_function="l2", delay_value=True, use_tanh_mapping=True
+        ),
+        model_config=mlp(list(settings.actor_layers)),
+        critic_model_config=mlp(list(settings.critic_layers)),
+        seed=seed,
+        config=config,
+        callbacks=[timer],
+    )
+    (group,) = experiment.group_map
+    for param_group in experiment.optimizers[group]["loss_value"].param_groups:
+        param_group["lr"] = settings.critic_lr
+    experiment.run()
+    seconds = time.perf_counter() - timer.start
+    timed = max(0, timer.frames - settings.learning_starts)
+    start = time.perf_counter()
+    for _ in range(update_reps):
+        experiment._optimizer_loop(group)
+    updates_per_s = update_reps / (time.perf_counter() - start)
+    actor = experiment.algorithm.get_policy_for_loss(group)  # the trained actors, without the noise module
+
+    def actors(observations: th.Tensor) -> th.Tensor:
+        td = TensorDict(
+            {group: TensorDict({"observation": observations}, batch_size=observations.shape[:2])},
+            batch_size=observations.shape[:1],
+        )
+        with set_exploration_type(ExplorationType.DETERMINISTIC):
+            return actor(td)[group, "action"]
+
+    return ActorPolicy("BenchMARL", actors, len(experiment.group_map[group])), timed, seconds, updates_per_s
+
+
 # --- driver ---------------------------------------------------------------------------------------------------
 
 IMPLEMENTATIONS: dict[str, tuple[str | None, Callable[..., tuple]]] = {
@@ -523,6 +651,7 @@ IMPLEMENTATIONS: dict[str, tuple[str | None, Callable[..., tuple]]] = {
     "sb3-maddpg": (None, train_sb3_maddpg),
     "TorchRL": ("torchrl", train_torchrl),
     "AgileRL": ("agilerl", train_agilerl),
+    "BenchMARL": ("benchmarl", train_benchmarl),
 }
 
 #: Peers that cannot be installed beside constraints.txt's pins (pip's resolver), so each runs in a venv of its own
@@ -534,12 +663,10 @@ OWN_VENV = {
         "(torchrl 0.14.1 needs tensordict>=0.14.3,<0.15)",
         "benchmarks/constraints-agilerl.txt",
     ),
-}
-
-#: Peers with no adapter here, and why.
-NOT_RUN = {
-    "BenchMARL 1.5.2": "needs torchrl>=0.10,<0.12 (the TorchRL row runs torchrl 0.14.1, the newest), so it would "
-    "need a venv of its own, and our env a BenchMARL Task class; not written (docs/benchmarks.md)",
+    "BenchMARL": (
+        "benchmarl 1.5.2 needs torchrl>=0.10,<0.12 (constraints.txt: torchrl==0.14.1, which needs tensordict>=0.14.3)",
+        "benchmarks/constraints-benchmarl.txt",
+    ),
 }
 
 
@@ -583,8 +710,6 @@ def available(only: list[str] | None) -> list[str]:
                 f"not run: {name}: {module} is not importable in this interpreter (pip install -c constraints.txt "
                 f"-e '.[peers]' in the project's venv)"
             )
-    for name, why in NOT_RUN.items():
-        print(f"not run: {name}: {why}")
     return names
 
 

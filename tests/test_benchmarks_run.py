@@ -63,3 +63,13 @@ def test_bench_peers_quick_agilerl():
     pytest.importorskip("agilerl", reason="AgileRL runs in a venv of its own (benchmarks/constraints-agilerl.txt)")
     out = _run("bench_peers.py", "--quick", "--markdown", "--only", "sb3-maddpg", "AgileRL", timeout=600)
     assert "| sb3-maddpg | 1 |" in out and "| AgileRL | 1 |" in out and "| AgileRL | 8 |" in out
+
+
+def test_bench_peers_quick_benchmarl():
+    """BenchMARL's row, in BenchMARL's own venv (benchmarks/constraints-benchmarl.txt; docs/benchmarks.md); skipped
+    elsewhere."""
+    pytest.importorskip(
+        "benchmarl", reason="BenchMARL runs in a venv of its own (benchmarks/constraints-benchmarl.txt)"
+    )
+    out = _run("bench_peers.py", "--quick", "--markdown", "--only", "sb3-maddpg", "BenchMARL", timeout=600)
+    assert "| sb3-maddpg | 1 |" in out and "| BenchMARL | 1 |" in out and "| BenchMARL | 8 |" in out
