@@ -17,8 +17,8 @@ updates/s alone (the update on the filled buffer, no env) and the capture rate o
 episodes with the project's protocol (:func:`sb3_maddpg.application.evaluation.evaluate_policy_on_condition`:
 condition 1, full-strength evader, deterministic actions, seed 0) run on each implementation's trained actors,
 median over the seeds; ratios are against sb3-maddpg with the same number of envs, measured in the same run.
-Runs are interleaved seed by seed (sb3-maddpg, TorchRL, AgileRL, then the next seed) so that load from other
-processes hits them alike.
+Runs are interleaved seed by seed (sb3-maddpg, then each peer importable here, then the next seed) so that load
+from other processes hits them alike.
 
     python benchmarks/bench_peers.py --quick                     # CI-sized: a few hundred steps, 1 seed
     python benchmarks/bench_peers.py --markdown                  # the full run (docs/benchmarks.md)
