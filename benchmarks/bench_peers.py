@@ -130,6 +130,14 @@ def capture_rate(policy: Any, episodes: int, max_steps: int | None = None) -> fl
     return evaluate_policy_on_condition(policy, condition=1, n_episodes=episodes, seed=0, **limit).capture_rate
 
 
+def updates_per_second(update: Callable[[], Any], reps: int) -> float:
+    """Updates per second of ``update`` (one gradient update on the filled buffer, no env) over ``reps`` calls."""
+    start = time.perf_counter()
+    for _ in range(reps):
+        update()
+    return reps / (time.perf_counter() - start)
+
+
 def make_parallel_env() -> PursuitEvasionParallelEnv:
     """The benchmark's scenario as the PettingZoo parallel env every peer takes."""
     return PursuitEvasionParallelEnv(**SCENARIO)
@@ -332,10 +340,7 @@ def train_torchrl(n_envs: int, seed: int, steps: int, settings: Settings, update
         timed += batch.numel()
     seconds = time.perf_counter() - start
     collector.shutdown()
-    start = time.perf_counter()
-    for _ in range(update_reps):
-        update()
-    updates_per_s = update_reps / (time.perf_counter() - start)
+    updates_per_s = updates_per_second(update, update_reps)
 
     def actors(observations: th.Tensor) -> th.Tensor:
         return th.tanh(actor_net(observations))  # TanhDelta's deterministic action in [-1, 1]
@@ -504,10 +509,7 @@ def train_agilerl(n_envs: int, seed: int, steps: int, settings: Settings, update
         agent.reset_action_noise(list(np.flatnonzero(done)))
     seconds = time.perf_counter() - start
     env.close()
-    start = time.perf_counter()
-    for _ in range(update_reps):
-        update()
-    updates_per_s = update_reps / (time.perf_counter() - start)
+    updates_per_s = updates_per_second(update, update_reps)
     trained = [agent.actors[a].eval() for a in agent_ids]
 
     def joint_actors(observations: th.Tensor) -> th.Tensor:
@@ -627,10 +629,7 @@ def train_benchmarl(n_envs: int, seed: int, steps: int, settings: Settings, upda
     experiment.run()
     seconds = time.perf_counter() - timer.start
     timed = max(0, timer.frames - settings.learning_starts)
-    start = time.perf_counter()
-    for _ in range(update_reps):
-        experiment._optimizer_loop(group)
-    updates_per_s = update_reps / (time.perf_counter() - start)
+    updates_per_s = updates_per_second(lambda: experiment._optimizer_loop(group), update_reps)
     actor = experiment.algorithm.get_policy_for_loss(group)  # the trained actors, without the noise module
 
     def actors(observations: th.Tensor) -> th.Tensor:
