@@ -58,6 +58,7 @@ def test_trajectory_is_bit_identical_for_batch_sizes_1_7_64(condition, n_pursuer
     [
         dict(share_actor=True, append_agent_id=False),
         dict(share_actor=True, append_agent_id=False, layer_norm=True),
+        dict(share_actor=True, append_agent_id=True),
         dict(),  # one actor per pursuer
     ],
 )

@@ -238,7 +238,8 @@ class ModelPursuerPolicy:
         """Deterministic actions ``[B, N]``; actor ``i`` sees only row ``i`` of the observations.
 
         A model whose pursuers share one actor (without an agent index) and read an N-independent observation
-        (``"body"``, ``"pooled"``) drives any number of pursuers: that actor runs on every row.
+        (:data:`~pursuit_evasion.observations.N_INDEPENDENT_OBSERVATIONS`) drives any number of pursuers: that
+        actor runs on every row.
         """
         if config.n_pursuers != self.n_pursuers:
             self.check_pursuer_count(config.n_pursuers)

@@ -94,14 +94,14 @@ class BatchedLinear(nn.Module):
             exactly when the layer has ``extra_features > 0``.
         :param members: a slice of the members to evaluate (default: all); the leading size of ``x`` and
             ``extra`` must then match the slice.
-        :return: ``[M, B, out_features]``.
+        :return: ``[M, B, out_features]`` (``[G, B, out_features]`` for a broadcast single member).
         """
         weight, bias = self.weight, self.bias
         if members is not None:
             weight, bias = weight[members], bias[members]
         if x.dim() == 2:
             x = x.unsqueeze(0).expand(weight.shape[0], -1, -1)
-        elif weight.shape[0] == 1 < x.shape[0]:
+        elif members is None and weight.shape[0] == 1 < x.shape[0]:
             # one member shared by several groups of rows (a shared actor run per agent): broadcast it
             weight = weight.expand(x.shape[0], -1, -1)
         out = th.baddbmm(bias, x, weight)
@@ -114,7 +114,7 @@ class BatchedLinear(nn.Module):
         extra_weight = self.extra_weight if members is None else self.extra_weight[members]
         if extra.dim() == 2:
             extra = extra.unsqueeze(0).expand(extra_weight.shape[0], -1, -1)
-        elif extra_weight.shape[0] == 1 < extra.shape[0]:
+        elif members is None and extra_weight.shape[0] == 1 < extra.shape[0]:
             extra_weight = extra_weight.expand(extra.shape[0], -1, -1)
         return th.baddbmm(out, extra, extra_weight)
 
@@ -142,6 +142,7 @@ class BatchedLayerNorm(nn.Module):
         self.bias = nn.Parameter(th.zeros(n_members, 1, features))
 
     def forward(self, x: th.Tensor, members: slice | None = None) -> th.Tensor:
-        """:param x: ``[M, B, features]`` (``M``: the members of ``members``). :return: the same shape."""
+        """:param x: ``[M, B, features]`` (``M``: the members of ``members``), or ``[G, B, features]`` for a
+        single-member norm applied to each of ``G`` groups. :return: the same shape."""
         weight, bias = (self.weight, self.bias) if members is None else (self.weight[members], self.bias[members])
         return th.addcmul(bias, F.layer_norm(x, (self.features,), eps=self.eps), weight)

@@ -495,7 +495,10 @@ class MADDPGPolicy(BasePolicy):
         return self.actor.act(observation.to(self.actor.layers[0].weight.dtype))
 
     def agent_action(self, agent_index: int, observation: np.ndarray) -> np.ndarray:
-        """Run actor ``agent_index`` alone on that agent's own observation (decentralised execution).
+        """Agent ``agent_index``'s action from that agent's own observation only (decentralised execution).
+
+        Computed by :meth:`MultiAgentActor.act_agent`: the joint acting path with the other agents' observations
+        zero, so that it is the very action the joint path gives that agent (each actor reads only its own row).
 
         :param agent_index: which agent/robot (0-based, ``< n_agents``).
         :param observation: that agent's observation, shape ``[obs_dim]`` or ``[batch, obs_dim]``.
