@@ -81,3 +81,19 @@ def test_policy_action_is_bit_identical_for_any_batch(policy_kwargs):
         np.testing.assert_array_equal(
             model.policy.agent_action(agent, observations[:5, agent]), reference[:5, agent : agent + 1]
         )
+
+
+def test_policy_forward_stays_differentiable():
+    # SB3's policies are nn.Modules whose forward gives actions with gradients (export wrappers trace it);
+    # the fixed-shape acting path must not take that away.
+    import torch as th
+
+    import pursuit_evasion
+    from sb3_maddpg import MADDPG
+
+    env = pursuit_evasion.PursuitEvasionVecEnv(2, seed=0, observation="nearest")
+    model = MADDPG("MlpPolicy", env, seed=0, buffer_size=100)
+    actions = model.policy(th.zeros(3, *env.observation_space.shape))
+    assert actions.shape == (3, 3) and actions.requires_grad
+    actions.sum().backward()
+    assert model.policy.actor.layers[0].weight.grad is not None

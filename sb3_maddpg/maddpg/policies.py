@@ -123,9 +123,10 @@ class MultiAgentActor(nn.Module):
         """
         return self.preactivations(obs).tanh()
 
-    @th.no_grad()
     def act(self, obs: th.Tensor) -> th.Tensor:
         """:meth:`forward` for acting, in pieces of :data:`ACTING_CHUNK` arenas (the last one zero-padded).
+        Differentiable like :meth:`forward` (``MADDPGPolicy.forward`` runs it, as SB3's policies run their actor);
+        SB3's ``predict`` calls it under ``no_grad``.
 
         BLAS picks its kernel, and with it the float rounding, by the shape of a matmul: without the fixed
         shape arena ``b``'s action would depend on how many arenas are evaluated beside it, and chaotic
