@@ -178,3 +178,58 @@ def test_nearest_observation_holds_the_standard_observations_poses_with_three_pu
     assert obs.shape == (16, 8, NEAREST_OBS_DIM)
     low, high = observation_bounds("nearest", 8)
     assert np.all(obs >= low - 1e-6) and np.all(obs <= high + 1e-6)
+
+
+def test_angular_observation_hand_worked_case():
+    """Evader at the origin; pursuers 10 m away at 0, 90 and 200 degrees around it. Pursuer 0's counter-clockwise
+    neighbour is pursuer 1 (90 degrees on), its clockwise one pursuer 2 (160 degrees back)."""
+    config = make_config(1)
+    angles = np.deg2rad([0.0, 90.0, 200.0])
+    pursuers = np.stack([10 * np.cos(angles), 10 * np.sin(angles), [np.pi, -np.pi / 2, 0.0]], axis=-1)[None]
+    evader = np.array([[0.0, 0.0, np.pi / 2]])
+    obs = observe("angular", pursuers, evader, config)[0]
+    far = 2 * config.arena_radius
+    # Pursuer 0 at (10, 0) heading -x: pursuer 1 at (0, 10) is 10 m ahead and 10 m to its right.
+    np.testing.assert_allclose(obs[0, 4:6], [10 / far, -10 / far], atol=1e-6)
+    np.testing.assert_allclose(obs[0, 6:8], [np.cos(-1.5 * np.pi), np.sin(-1.5 * np.pi)], atol=1e-6)
+    ahead = 10 - 10 * np.cos(np.deg2rad(200.0))  # pursuer 2 is ahead along -x ...
+    right = 10 * np.sin(np.deg2rad(200.0))  # ... and below, which is to the left of a pursuer heading -x
+    np.testing.assert_allclose(obs[0, 8:10], [ahead / far, -right / far], atol=1e-6)
+    np.testing.assert_allclose(obs[0, 12:14], [10 / far, 0.0], atol=1e-6)  # the evader straight ahead
+    np.testing.assert_allclose(obs[0, 16], 10 / far, atol=1e-6)
+    np.testing.assert_allclose(obs[:, 17:19] * 180, [[90, 160], [110, 90], [160, 110]], atol=1e-4)
+
+
+def test_angular_observation_keeps_its_slots_where_nearest_swaps():
+    """Three pursuers evenly spaced around the evader: both teammates are equally far, so a small move swaps
+    "nearest"'s slots (a jump of the full spacing) while "angular"'s follow the move continuously."""
+    config = make_config(1)
+    evader = np.array([[0.0, 0.0, 0.0]])
+
+    def scene(shift):
+        angles = np.deg2rad([0.0, 120.0 + shift, 240.0 - shift])
+        return np.stack([20 * np.cos(angles), 20 * np.sin(angles), np.zeros(3)], axis=-1)[None]
+
+    before, after = scene(-0.01), scene(0.01)
+    nearest_jump = np.abs(observe("nearest", after, evader, config) - observe("nearest", before, evader, config))
+    angular_jump = np.abs(observe("angular", after, evader, config) - observe("angular", before, evader, config))
+    assert nearest_jump[0, 0].max() > 0.2  # the teammates 35 m to the left and to the right swap
+    assert angular_jump.max() < 1e-3
+
+
+@pytest.mark.parametrize("n_pursuers", [3, 8])
+def test_angular_observation_picks_bodys_neighbours_and_stays_in_bounds(n_pursuers):
+    from pursuit_evasion.observations import ANGULAR_OBS_DIM
+
+    pursuers, evader, config = _states(n_pursuers)
+    angular, body = observe("angular", pursuers, evader, config), body_observation(pursuers, evader, config)
+    assert angular.shape == (16, n_pursuers, ANGULAR_OBS_DIM)
+    np.testing.assert_allclose(angular[..., 4:8], body[..., 12:16], atol=1e-6)  # counter-clockwise neighbour
+    np.testing.assert_allclose(angular[..., 8:12], body[..., 17:21], atol=1e-6)  # clockwise neighbour
+    np.testing.assert_allclose(angular[..., 17:19], body[..., [16, 21]], atol=1e-6)
+    np.testing.assert_array_equal(
+        angular[..., [0, 1, 2, 3, 12, 13, 14, 15, 16]],
+        observe("nearest", pursuers, evader, config)[..., [0, 1, 2, 3, 12, 13, 14, 15, 16]],
+    )
+    low, high = observation_bounds("angular", n_pursuers)
+    assert np.all(angular >= low - 1e-6) and np.all(angular <= high + 1e-6)

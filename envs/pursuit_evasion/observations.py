@@ -9,6 +9,9 @@
   control circle (eq. 13's quantities); the own position stays (the wall).
 - ``"nearest"``: ``"standard"``'s relative poses, N-independent: the two nearest teammates (nearest first) and
   the evader, each in the own frame with its heading as cos/sin.
+- ``"angular"``: ``"nearest"`` with the teammates picked as ``"body"`` picks them, the two angular neighbours
+  around the evader (counter-clockwise first), plus the angle to each: slots that keep their teammate while the
+  pursuers hold their order around the evader, where ``"nearest"``'s swap at every equidistant pair.
 - ``"pooled"``: ``"body"`` with the teammates pooled instead of picked: sums of angular harmonics around the
   evader, their mean distance to it, their centroid and the nearest one's distance. Continuous in the poses
   (picked neighbours swap when two teammates cross in angle) and the same for any ordering of the teammates.
@@ -28,12 +31,14 @@ from pursuit_evasion.geometry import control_circle, wrap_angle
 __all__ = [
     "BODY_OBS_DIM",
     "ENCIRCLE_OBS_DIM",
+    "ANGULAR_OBS_DIM",
     "NEAREST_OBS_DIM",
     "NEAREST_TEAMMATES",
     "N_INDEPENDENT_OBSERVATIONS",
     "OBSERVATION_KINDS",
     "POOLED_OBS_DIM",
     "RELATIVE_OBS_DIM",
+    "angular_observation",
     "body_observation",
     "default_observation",
     "encircle_observation",
@@ -67,11 +72,14 @@ NEAREST_OBS_DIM = 17
 #: How many teammates :func:`nearest_observation` reads.
 NEAREST_TEAMMATES = 2
 
+#: See :func:`angular_observation`.
+ANGULAR_OBS_DIM = 19
+
 #: The observation kinds; ``None`` in a front's ``observation=`` means the reward's own (:func:`default_observation`).
-OBSERVATION_KINDS: tuple[str, ...] = ("paper", "standard", "body", "pooled", "relative", "nearest")
+OBSERVATION_KINDS: tuple[str, ...] = ("paper", "standard", "body", "pooled", "relative", "nearest", "angular")
 
 #: The kinds whose size does not depend on N: one shared actor trained with one N can drive another.
-N_INDEPENDENT_OBSERVATIONS: tuple[str, ...] = ("body", "pooled", "relative", "nearest")
+N_INDEPENDENT_OBSERVATIONS: tuple[str, ...] = ("body", "pooled", "relative", "nearest", "angular")
 
 
 def default_observation(reward_kind: str) -> str:
@@ -174,6 +182,25 @@ def _incircle_distances(
     return distances / config.arena_radius
 
 
+def _angular_neighbours(xy: np.ndarray, evader_pose: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each pursuer's two angular neighbours around the evader: the nearest teammate counter-clockwise and the
+    nearest clockwise (an exact tie, e.g. two coincident teammates, picks the lower index).
+
+    :param xy: pursuer positions ``[B, N, 2]``; ``evader_pose``: ``[B, 3]``.
+    :return: their indices ``[B, N, 2]`` (counter-clockwise first) and the angles from the pursuer to each around
+        the evader ``[B, N, 2]`` in [0, 2 pi), the clockwise one measured clockwise.
+    """
+    n_batch, n_pursuers = xy.shape[:2]
+    around = np.arctan2(xy[..., 1] - evader_pose[:, None, 1], xy[..., 0] - evader_pose[:, None, 0])
+    gap = (around[:, None, :] - around[:, :, None]) % (2.0 * np.pi)  # [B, i, j] counter-clockwise from i to j
+    others = ~np.eye(n_pursuers, dtype=bool)[None]
+    rows, agents = np.arange(n_batch)[:, None], np.arange(n_pursuers)[None, :]
+    ccw = np.argmin(np.where(others, gap, np.inf), axis=2)
+    cw = np.argmax(np.where(others, gap, -np.inf), axis=2)
+    angles = np.stack([gap[rows, agents, ccw], 2.0 * np.pi - gap[rows, agents, cw]], axis=-1)
+    return np.stack([ccw, cw], axis=-1), angles
+
+
 def body_observation(
     pursuer_poses: np.ndarray,
     evader_pose: np.ndarray,
@@ -208,20 +235,15 @@ def body_observation(
     far = 2.0 * config.arena_radius
     obs = np.empty((n_batch, n_pursuers, BODY_OBS_DIM), dtype=np.float32)
     _own_and_evader(pursuer_poses, evader_pose, config, centre, obs)
-    # Angle of every pursuer around the evader; my neighbours are the nearest others counter-clockwise and
-    # clockwise (an exact tie, e.g. two coincident teammates, picks the lower index).
-    around = np.arctan2(xy[..., 1] - evader_pose[:, None, 1], xy[..., 0] - evader_pose[:, None, 0])
-    gap = (around[:, None, :] - around[:, :, None]) % (2.0 * np.pi)  # [B, i, j] counter-clockwise from i to j
-    others = ~np.eye(n_pursuers, dtype=bool)[None]
-    rows, agents = np.arange(n_batch)[:, None], np.arange(n_pursuers)[None, :]
-    for first, sign, pick in ((12, 1.0, np.argmin), (17, -1.0, np.argmax)):
-        j = pick(np.where(others, gap, np.inf if sign > 0 else -np.inf), axis=2)
+    rows = np.arange(n_batch)[:, None]
+    neighbours, angles = _angular_neighbours(xy, evader_pose)
+    for slot, first in enumerate((12, 17)):
+        j = neighbours[..., slot]
         forward, left = _in_body_frame(xy[rows, j] - xy, yaw)
         obs[..., first], obs[..., first + 1] = forward / far, left / far
         relative = yaw[rows, j] - yaw
         obs[..., first + 2], obs[..., first + 3] = np.cos(relative), np.sin(relative)
-        angle = gap[rows, agents, j]
-        obs[..., first + 4] = (angle if sign > 0 else 2.0 * np.pi - angle) / np.pi
+        obs[..., first + 4] = angles[..., slot] / np.pi
     obs[..., 22:25] = _incircle_distances(pursuer_poses, evader_pose, config, centre, radius)
     return obs
 
@@ -351,26 +373,37 @@ def nearest_observation(pursuer_poses: np.ndarray, evader_pose: np.ndarray, conf
 
     :return: float32 ``[B, N, 17]``.
     """
-    n_batch, n_pursuers = pursuer_poses.shape[:2]
-    xy, yaw = pursuer_poses[..., :2], pursuer_poses[..., 2]
-    far = 2.0 * config.arena_radius
+    n_pursuers = pursuer_poses.shape[1]
+    xy = pursuer_poses[..., :2]
     apart = np.linalg.norm(xy[:, None, :, :] - xy[:, :, None, :], axis=-1)  # [B, i, j]
     apart[:, np.arange(n_pursuers), np.arange(n_pursuers)] = np.inf
     order = np.argsort(apart, axis=2, kind="stable")[..., :NEAREST_TEAMMATES]  # [B, i, 2]
+    obs = np.empty(pursuer_poses.shape[:2] + (NEAREST_OBS_DIM,), dtype=np.float32)
+    _two_teammates_and_evader(pursuer_poses, evader_pose, config, order, obs)
+    return obs
+
+
+def _two_teammates_and_evader(
+    pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig, teammates: np.ndarray, out: np.ndarray
+) -> None:
+    """Fill ``out[..., 0:17]``, the part :func:`nearest_observation` and :func:`angular_observation` share: own
+    position and heading, then the relative pose of the two ``teammates [B, N, 2]`` (indices) and of the evader,
+    each in the own frame with its heading as cos/sin, and the distance to the evader."""
+    n_batch, n_pursuers = pursuer_poses.shape[:2]
+    xy, yaw = pursuer_poses[..., :2], pursuer_poses[..., 2]
+    far = 2.0 * config.arena_radius
     rows = np.arange(n_batch)[:, None, None]
     others = np.concatenate(
-        [pursuer_poses[rows, order], np.broadcast_to(evader_pose[:, None, None, :], (n_batch, n_pursuers, 1, 3))],
+        [pursuer_poses[rows, teammates], np.broadcast_to(evader_pose[:, None, None, :], (n_batch, n_pursuers, 1, 3))],
         axis=2,
     )
     forward, left = _in_body_frame(others[..., :2] - xy[:, :, None, :], yaw[..., None])
     relative = others[..., 2] - yaw[..., None]
-    obs = np.empty((n_batch, n_pursuers, NEAREST_OBS_DIM), dtype=np.float32)
-    obs[..., 0:2] = xy / config.arena_radius
-    obs[..., 2], obs[..., 3] = np.cos(yaw), np.sin(yaw)
+    out[..., 0:2] = xy / config.arena_radius
+    out[..., 2], out[..., 3] = np.cos(yaw), np.sin(yaw)
     slots = np.stack([forward / far, left / far, np.cos(relative), np.sin(relative)], axis=-1)  # [B, N, 3, 4]
-    obs[..., 4:16] = slots.reshape(n_batch, n_pursuers, 12)
-    obs[..., 16] = np.hypot(forward[..., -1], left[..., -1]) / far
-    return obs
+    out[..., 4:16] = slots.reshape(n_batch, n_pursuers, 12)
+    out[..., 16] = np.hypot(forward[..., -1], left[..., -1]) / far
 
 
 def nearest_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
@@ -378,6 +411,42 @@ def nearest_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray]
     low = -np.ones(NEAREST_OBS_DIM, dtype=np.float32)
     low[16] = 0.0
     return np.tile(low, (n_pursuers, 1)), np.ones((n_pursuers, NEAREST_OBS_DIM), dtype=np.float32)
+
+
+def angular_observation(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
+    """:func:`nearest_observation` with the teammates picked by angle around the evader, 19 values per pursuer i:
+
+    ====== =====================================================================================
+    0-3    as :func:`nearest_observation` (own position / R, cos psi_i, sin psi_i)
+    4-7    the counter-clockwise angular neighbour j around the evader: ``f(p_j - p_i) / 2R, l(p_j - p_i) / 2R,
+           cos(psi_j - psi_i), sin(psi_j - psi_i)``
+    8-11   the same for the clockwise neighbour
+    12-16  as :func:`nearest_observation` (the evader's relative pose, its distance / 2R)
+    17-18  the angle from me to each neighbour around the evader / pi (the clockwise one measured clockwise)
+    ====== =====================================================================================
+
+    Why: an encirclement spaces the pursuers evenly around the evader, where both teammates are equally far and
+    :func:`nearest_observation`'s slots swap at every step that breaks the tie; here a slot keeps its teammate
+    as long as the pursuers keep their order around the evader, and 17-18 read the spacing itself (2/3 each when
+    three pursuers are evenly spaced). The neighbours are :func:`body_observation`'s, so the size is the same for
+    any N >= 3 (with N = 3 they are the other two pursuers).
+
+    :return: float32 ``[B, N, 19]``.
+    """
+    neighbours, angles = _angular_neighbours(pursuer_poses[..., :2], evader_pose)
+    obs = np.empty(pursuer_poses.shape[:2] + (ANGULAR_OBS_DIM,), dtype=np.float32)
+    _two_teammates_and_evader(pursuer_poses, evader_pose, config, neighbours, obs)
+    obs[..., 17:19] = angles / np.pi
+    return obs
+
+
+def angular_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds ``[N, 19]`` of :func:`angular_observation`: those of :func:`nearest_observation`, the angles in
+    [0, 2]."""
+    low, high = nearest_observation_bounds(n_pursuers)
+    return np.concatenate([low, np.zeros((n_pursuers, 2), np.float32)], axis=1), np.concatenate(
+        [high, np.full((n_pursuers, 2), 2.0, np.float32)], axis=1
+    )
 
 
 def standard_observation(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
@@ -429,6 +498,8 @@ def observation_bounds(observation: str, n_pursuers: int) -> tuple[np.ndarray, n
         return relative_observation_bounds(n_pursuers)
     if observation == "nearest":
         return nearest_observation_bounds(n_pursuers)
+    if observation == "angular":
+        return angular_observation_bounds(n_pursuers)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")
 
 
@@ -453,4 +524,6 @@ def observe(
         return relative_observation(pursuer_poses, evader_pose, config, circle)
     if observation == "nearest":
         return nearest_observation(pursuer_poses, evader_pose, config)
+    if observation == "angular":
+        return angular_observation(pursuer_poses, evader_pose, config)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")

@@ -63,7 +63,7 @@ class PursuerPolicy(Protocol):
 
 def infer_observation_kind(obs_dim: int, n_pursuers: int) -> str:
     """The observation kind (:data:`OBSERVATION_KINDS`) from a per-pursuer observation size (``"paper"`` 11,
-    ``"standard"`` 3 + 3N, ``"body"`` 25, ``"pooled"`` 23, ``"relative"`` 16, ``"nearest"`` 17)."""
+    ``"standard"`` 3 + 3N, ``"body"`` 25, ``"pooled"`` 23, ``"relative"`` 16, ``"nearest"`` 17, ``"angular"`` 19)."""
     matches = [kind for kind in OBSERVATION_KINDS if observation_dim(kind, n_pursuers) == obs_dim]
     if len(matches) != 1:
         sizes = {kind: observation_dim(kind, n_pursuers) for kind in OBSERVATION_KINDS}
@@ -85,7 +85,7 @@ def decode_poses(observations: np.ndarray, config: ArenaConfig) -> tuple[np.ndar
     kind = infer_observation_kind(obs.shape[2], obs.shape[1])
     evader = np.empty((obs.shape[0], 3))
     if kind in N_INDEPENDENT_OBSERVATIONS:  # headings as cos/sin; the evader in pursuer 0's frame
-        first = 12 if kind == "nearest" else 4  # forward, left, cos and sin of its relative heading
+        first = 12 if kind in ("nearest", "angular") else 4  # forward, left, cos and sin of its relative heading
         pursuers[..., 2] = np.arctan2(obs[..., 3], obs[..., 2])
         yaw = pursuers[:, 0, 2]
         forward, left = obs[:, 0, first] * config.max_distance, obs[:, 0, first + 1] * config.max_distance
