@@ -10,7 +10,13 @@ import pytest
 
 from pursuit_evasion import PursuitEvasionEnv, PursuitEvasionVecEnv, make_config
 from pursuit_evasion.core import sample_start
-from pursuit_evasion.observations import N_INDEPENDENT_OBSERVATIONS, OBSERVATION_KINDS, observe
+from pursuit_evasion.observations import (
+    N_INDEPENDENT_OBSERVATIONS,
+    OBSERVATION_KINDS,
+    observation_dim,
+    observe,
+    same_observation,
+)
 from sb3_maddpg.application.evaluation import (
     EpisodeOutcomes,
     episode_rng,
@@ -152,9 +158,15 @@ def test_decode_poses_inverts_every_observation():
     evader = np.stack([sample_start(rng, config)[1] for _ in range(4)])
     for kind in OBSERVATION_KINDS:
         obs = observe(kind, pursuers, evader, config)
-        assert infer_observation_kind(obs.shape[2], 3) == kind
+        assert same_observation(infer_observation_kind(obs.shape[2], 3), kind, 3)  # "neighbours" is "standard"
         p, e = decode_poses(obs, config)
         assert np.allclose(p, pursuers, atol=1e-4) and np.allclose(e, evader, atol=1e-4)
+    five = make_config(1, n_pursuers=5)
+    pursuers = np.stack([sample_start(rng, five)[0] for _ in range(4)])
+    for kind in N_INDEPENDENT_OBSERVATIONS:
+        assert infer_observation_kind(observation_dim(kind, 5), 5) == kind
+        p, e = decode_poses(observe(kind, pursuers, evader, five), five)
+        assert np.allclose(p, pursuers, atol=1e-4) and np.allclose(e, evader, atol=1e-4), kind
     with pytest.raises(ValueError, match="cannot tell the observation kind of size 7"):
         infer_observation_kind(7, 3)
 
@@ -254,3 +266,23 @@ def test_shared_actor_on_an_n_independent_observation_drives_any_number_of_pursu
     MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs={"net_arch": [8]}, seed=0).save(tmp_path / "own.zip")
     with pytest.raises(ValueError, match="the model controls 3 pursuers, the scenario has 5"):
         evaluate_policy_on_condition(load_pursuer_policy(tmp_path / "own.zip"), 3, n_episodes=1, n_pursuers=5)
+
+
+def test_a_shared_actor_trained_on_the_standard_observation_drives_any_number_through_neighbours(tmp_path):
+    """With 3 pursuers "standard" and "neighbours" are the same values, so a shared actor without index trained on
+    "standard" is read as "neighbours" and drives 5 pursuers; one actor per pursuer stays "standard" (3 only)."""
+    from sb3_maddpg import MADDPG
+    from sb3_maddpg.deploy.policies import make_policy
+
+    env = PursuitEvasionVecEnv(n_envs=1, seed=0, reward="encircle", observation="standard")
+    kwargs = {"net_arch": [8], "share_actor": True, "append_agent_id": False}
+    MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs=kwargs, seed=0).save(tmp_path / "shared.zip")
+    shared = load_pursuer_policy(tmp_path / "shared.zip")
+    assert shared.observation == "neighbours" and shared.drives_any_number
+    assert evaluate_policy_on_condition(shared, 3, n_episodes=2, max_steps=20, n_pursuers=5).n_episodes == 2
+    assert make_policy(tmp_path / "shared.zip", None, "standard").observation == "neighbours"  # a fleet file's name
+    with pytest.raises(ValueError, match="reads the 'neighbours' observation, not 'paper'"):
+        make_policy(tmp_path / "shared.zip", None, "paper")
+    with_id = {**kwargs, "append_agent_id": True}
+    MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs=with_id, seed=0).save(tmp_path / "with_id.zip")
+    assert load_pursuer_policy(tmp_path / "with_id.zip").observation == "standard"

@@ -233,3 +233,48 @@ def test_angular_observation_picks_bodys_neighbours_and_stays_in_bounds(n_pursue
     )
     low, high = observation_bounds("angular", n_pursuers)
     assert np.all(angular >= low - 1e-6) and np.all(angular <= high + 1e-6)
+
+
+def test_neighbours_observation_is_standard_with_three_pursuers():
+    from pursuit_evasion.observations import same_observation, standard_observation
+
+    pursuers, evader, config = _states(3, n=64)
+    np.testing.assert_array_equal(
+        observe("neighbours", pursuers, evader, config), standard_observation(pursuers, evader, config)
+    )
+    assert same_observation("standard", "neighbours", 3) and not same_observation("standard", "neighbours", 4)
+
+
+@pytest.mark.parametrize("n_pursuers", [4, 8])
+def test_neighbours_observation_reads_the_angular_neighbours_in_index_order(n_pursuers):
+    """With N > 3: standard's encoding of the two angular neighbours around the evader (lower index first)."""
+    from pursuit_evasion.observations import standard_observation
+
+    pursuers, evader, config = _states(n_pursuers)
+    obs = observe("neighbours", pursuers, evader, config)
+    assert obs.shape == (16, n_pursuers, 12)
+    standard = standard_observation(pursuers, evader, config)  # every other pursuer in index order, then the evader
+    body = body_observation(pursuers, evader, config)
+    for b in range(16):
+        for i in range(n_pursuers):
+            ccw = np.flatnonzero(
+                np.all(np.isclose(pursuer_frame(pursuers, b, i), body[b, i, 12:14], atol=1e-6), axis=1)
+            )
+            cw = np.flatnonzero(np.all(np.isclose(pursuer_frame(pursuers, b, i), body[b, i, 17:19], atol=1e-6), axis=1))
+            pair = sorted([int(ccw[0]), int(cw[0])])
+            slots = [j - (j > i) for j in pair]  # a teammate's slot in the standard observation
+            expected = np.concatenate([standard[b, i, :3]] + [standard[b, i, 3 + 3 * k : 6 + 3 * k] for k in slots])
+            np.testing.assert_array_equal(obs[b, i, :9], expected)
+            np.testing.assert_array_equal(obs[b, i, 9:], standard[b, i, -3:])  # the evader
+    low, high = observation_bounds("neighbours", n_pursuers)
+    assert np.all(obs >= low) and np.all(obs <= high)
+
+
+def pursuer_frame(pursuers, b, i):
+    """Every pursuer's position in pursuer i's frame / 2R (arena b), as body_observation encodes a neighbour."""
+    far = 2 * make_config(1).arena_radius
+    yaw = pursuers[b, i, 2]
+    rel = pursuers[b, :, :2] - pursuers[b, i, :2]
+    forward = np.cos(yaw) * rel[:, 0] + np.sin(yaw) * rel[:, 1]
+    left = -np.sin(yaw) * rel[:, 0] + np.cos(yaw) * rel[:, 1]
+    return np.stack([forward, left], axis=1) / far

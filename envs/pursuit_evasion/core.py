@@ -152,7 +152,7 @@ class PursuitEvasionSimulator:
     :param evader: a registered evader name or a callable (see :mod:`pursuit_evasion.evaders`).
     :param n_arenas: number of arenas B.
     :param observation: ``"paper"`` (eq. 13), ``"standard"``, or one of the N-independent body-frame kinds
-        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``
+        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``
         (:data:`~.observations.OBSERVATION_KINDS`);
         ``None``: the reward's own (eq. 13 with the incircle reward).
     """

@@ -61,7 +61,7 @@ class PursuitEvasionEnv(gym.Env):
     :param evader_training_scale: factor on the evader's max turn rate (0.5 = the paper's training curriculum).
     :param render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
     :param observation: ``"paper"`` (eq. 13), ``"standard"``, or one of the N-independent body-frame kinds
-        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``
+        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``
         (:data:`~.observations.OBSERVATION_KINDS`);
         ``None``: the reward's own.
     :param config_overrides: any other :class:`~pursuit_evasion.config.ArenaConfig` field (explicit speeds,

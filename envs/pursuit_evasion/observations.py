@@ -12,6 +12,9 @@
 - ``"angular"``: ``"nearest"`` with the teammates picked as ``"body"`` picks them, the two angular neighbours
   around the evader (counter-clockwise first), plus the angle to each: slots that keep their teammate while the
   pursuers hold their order around the evader, where ``"nearest"``'s swap at every equidistant pair.
+- ``"neighbours"``: ``"standard"`` with only the two angular neighbours around the evader as teammates, in index
+  order: with N = 3 it *is* ``"standard"`` (both other pursuers, in index order), so a shared actor trained on
+  ``"standard"`` with 3 pursuers drives any N through it.
 - ``"pooled"``: ``"body"`` with the teammates pooled instead of picked: sums of angular harmonics around the
   evader, their mean distance to it, their centroid and the nearest one's distance. Continuous in the poses
   (picked neighbours swap when two teammates cross in angle) and the same for any ordering of the teammates.
@@ -32,6 +35,7 @@ __all__ = [
     "BODY_OBS_DIM",
     "ENCIRCLE_OBS_DIM",
     "ANGULAR_OBS_DIM",
+    "NEIGHBOURS_OBS_DIM",
     "NEAREST_OBS_DIM",
     "NEAREST_TEAMMATES",
     "N_INDEPENDENT_OBSERVATIONS",
@@ -46,7 +50,9 @@ __all__ = [
     "observation_bounds",
     "observation_dim",
     "nearest_observation",
+    "neighbours_observation",
     "observe",
+    "same_observation",
     "pooled_observation",
     "relative_observation",
     "standard_observation",
@@ -75,11 +81,29 @@ NEAREST_TEAMMATES = 2
 #: See :func:`angular_observation`.
 ANGULAR_OBS_DIM = 19
 
+#: See :func:`neighbours_observation`: ``"standard"``'s size with 3 pursuers.
+NEIGHBOURS_OBS_DIM = 12
+
 #: The observation kinds; ``None`` in a front's ``observation=`` means the reward's own (:func:`default_observation`).
-OBSERVATION_KINDS: tuple[str, ...] = ("paper", "standard", "body", "pooled", "relative", "nearest", "angular")
+OBSERVATION_KINDS: tuple[str, ...] = (
+    "paper",
+    "standard",
+    "body",
+    "pooled",
+    "relative",
+    "nearest",
+    "angular",
+    "neighbours",
+)
 
 #: The kinds whose size does not depend on N: one shared actor trained with one N can drive another.
-N_INDEPENDENT_OBSERVATIONS: tuple[str, ...] = ("body", "pooled", "relative", "nearest", "angular")
+N_INDEPENDENT_OBSERVATIONS: tuple[str, ...] = ("body", "pooled", "relative", "nearest", "angular", "neighbours")
+
+
+def same_observation(first: str, second: str, n_pursuers: int) -> bool:
+    """Whether two observation kinds give the same values with ``n_pursuers`` pursuers: equal kinds, or
+    ``"standard"`` and ``"neighbours"`` with 3 (see :func:`neighbours_observation`)."""
+    return first == second or ({first, second} == {"standard", "neighbours"} and n_pursuers == 3)
 
 
 def default_observation(reward_kind: str) -> str:
@@ -456,16 +480,52 @@ def standard_observation(pursuer_poses: np.ndarray, evader_pose: np.ndarray, con
 
     :return: float32 ``[B, N, 3 + 3 N]``.
     """
+    n_pursuers = pursuer_poses.shape[1]
+    teammates = np.array([[j for j in range(n_pursuers) if j != i] for i in range(n_pursuers)])
+    return _relative_to_others(
+        pursuer_poses, evader_pose, config, np.broadcast_to(teammates, (len(pursuer_poses),) + teammates.shape)
+    )
+
+
+def neighbours_observation(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
+    """:func:`standard_observation` with only the two angular neighbours around the evader as teammates (those of
+    :func:`body_observation`), the lower index first, 12 values per pursuer for any N >= 3:
+
+    ====== =====================================================================================
+    0-2    own ``x / R, y / R, psi_i / pi``
+    3-5    the neighbour with the lower index: ``f(p_j - p_i) / 2R, l(p_j - p_i) / 2R, wrap(psi_j - psi_i) / pi``
+    6-8    the same for the other neighbour
+    9-11   the same for the evader
+    ====== =====================================================================================
+
+    With N = 3 the two neighbours are the two other pursuers, so this *is* :func:`standard_observation` (tested
+    to the bit): a shared actor trained on ``"standard"`` with three pursuers, which learns reliably where the
+    N-independent kinds above did not (docs/experiments.md), drives 4..8 through it, each pursuer seeing the two
+    teammates an encirclement spaces it between.
+
+    :return: float32 ``[B, N, 12]``.
+    """
+    neighbours, _ = _angular_neighbours(pursuer_poses[..., :2], evader_pose)
+    return _relative_to_others(pursuer_poses, evader_pose, config, np.sort(neighbours, axis=-1))
+
+
+def _relative_to_others(
+    pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig, teammates: np.ndarray
+) -> np.ndarray:
+    """:func:`standard_observation`'s encoding for the given ``teammates [B, N, K]`` (indices) and the evader:
+    float32 ``[B, N, 3 + 3 (K + 1)]``."""
     n_batch, n_pursuers = pursuer_poses.shape[:2]
-    agents = np.concatenate([pursuer_poses, evader_pose[:, None, :]], axis=1)  # [B, N + 1, 3]
-    others = np.array([[j for j in range(n_pursuers + 1) if j != i] for i in range(n_pursuers)])
-    other = agents[:, others]  # [B, N, N, 3]
+    rows = np.arange(n_batch)[:, None, None]
+    other = np.concatenate(
+        [pursuer_poses[rows, teammates], np.broadcast_to(evader_pose[:, None, None, :], (n_batch, n_pursuers, 1, 3))],
+        axis=2,
+    )  # [B, N, K + 1, 3]
     rel = other[..., :2] - pursuer_poses[:, :, None, :2]
     cos, sin = np.cos(pursuer_poses[..., 2])[..., None], np.sin(pursuer_poses[..., 2])[..., None]
     forward = cos * rel[..., 0] + sin * rel[..., 1]
     left = -sin * rel[..., 0] + cos * rel[..., 1]
     heading = wrap_angle(other[..., 2] - pursuer_poses[:, :, None, 2])
-    obs = np.empty((n_batch, n_pursuers, 3 + 3 * n_pursuers), dtype=np.float32)
+    obs = np.empty((n_batch, n_pursuers, 3 + 3 * other.shape[2]), dtype=np.float32)
     obs[..., 0:2] = pursuer_poses[..., :2] / config.arena_radius
     obs[..., 2] = pursuer_poses[..., 2] / np.pi
     rest = np.stack([forward / config.max_distance, left / config.max_distance, heading / np.pi], axis=-1)
@@ -476,6 +536,12 @@ def standard_observation(pursuer_poses: np.ndarray, evader_pose: np.ndarray, con
 def standard_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
     """Bounds ``[N, 3 + 3N]`` of :func:`standard_observation` (all in [-1, 1])."""
     shape = (n_pursuers, 3 + 3 * n_pursuers)
+    return -np.ones(shape, dtype=np.float32), np.ones(shape, dtype=np.float32)
+
+
+def neighbours_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds ``[N, 12]`` of :func:`neighbours_observation` (all in [-1, 1])."""
+    shape = (n_pursuers, NEIGHBOURS_OBS_DIM)
     return -np.ones(shape, dtype=np.float32), np.ones(shape, dtype=np.float32)
 
 
@@ -500,6 +566,8 @@ def observation_bounds(observation: str, n_pursuers: int) -> tuple[np.ndarray, n
         return nearest_observation_bounds(n_pursuers)
     if observation == "angular":
         return angular_observation_bounds(n_pursuers)
+    if observation == "neighbours":
+        return neighbours_observation_bounds(n_pursuers)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")
 
 
@@ -526,4 +594,6 @@ def observe(
         return nearest_observation(pursuer_poses, evader_pose, config)
     if observation == "angular":
         return angular_observation(pursuer_poses, evader_pose, config)
+    if observation == "neighbours":
+        return neighbours_observation(pursuer_poses, evader_pose, config)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")

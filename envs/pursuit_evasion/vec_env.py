@@ -36,7 +36,7 @@ class PursuitEvasionVecEnv(VecEnv):
     :param evader_training_scale: factor on the evader's max turn rate.
     :param render_mode: ``None`` or ``"rgb_array"`` (renders arena 0 ... n-1 via ``get_images``).
     :param observation: ``"paper"`` (eq. 13), ``"standard"``, or one of the N-independent body-frame kinds
-        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``
+        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``
         (:data:`~.observations.OBSERVATION_KINDS`);
         ``None``: the reward's own.
     :param config_overrides: other :class:`~pursuit_evasion.config.ArenaConfig` fields.

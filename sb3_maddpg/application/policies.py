@@ -63,8 +63,11 @@ class PursuerPolicy(Protocol):
 
 def infer_observation_kind(obs_dim: int, n_pursuers: int) -> str:
     """The observation kind (:data:`OBSERVATION_KINDS`) from a per-pursuer observation size (``"paper"`` 11,
-    ``"standard"`` 3 + 3N, ``"body"`` 25, ``"pooled"`` 23, ``"relative"`` 16, ``"nearest"`` 17, ``"angular"`` 19)."""
+    ``"standard"`` 3 + 3N, ``"body"`` 25, ``"pooled"`` 23, ``"relative"`` 16, ``"nearest"`` 17, ``"angular"`` 19,
+    ``"neighbours"`` 12; with 3 pursuers size 12 is ``"standard"``, which ``"neighbours"`` then equals)."""
     matches = [kind for kind in OBSERVATION_KINDS if observation_dim(kind, n_pursuers) == obs_dim]
+    if "standard" in matches and "neighbours" in matches:  # with 3 pursuers they are the same observation
+        matches.remove("neighbours")
     if len(matches) != 1:
         sizes = {kind: observation_dim(kind, n_pursuers) for kind in OBSERVATION_KINDS}
         raise ValueError(
@@ -84,7 +87,9 @@ def decode_poses(observations: np.ndarray, config: ArenaConfig) -> tuple[np.ndar
     pursuers[..., :2] = obs[..., 0:2] * radius
     kind = infer_observation_kind(obs.shape[2], obs.shape[1])
     evader = np.empty((obs.shape[0], 3))
-    if kind in N_INDEPENDENT_OBSERVATIONS:  # headings as cos/sin; the evader in pursuer 0's frame
+    if (
+        kind in N_INDEPENDENT_OBSERVATIONS and kind != "neighbours"
+    ):  # headings as cos/sin; the evader in pursuer 0's frame
         first = 12 if kind in ("nearest", "angular") else 4  # forward, left, cos and sin of its relative heading
         pursuers[..., 2] = np.arctan2(obs[..., 3], obs[..., 2])
         yaw = pursuers[:, 0, 2]
@@ -98,7 +103,7 @@ def decode_poses(observations: np.ndarray, config: ArenaConfig) -> tuple[np.ndar
         evader[:, :2] = obs[:, 0, 3:5] * radius
         evader[:, 2] = obs[:, 0, 5] * np.pi
         return pursuers, evader
-    # standard: the evader is the last "other" agent of pursuer 0, in its body frame scaled by 1 / (2R)
+    # standard and neighbours: the evader is the last "other" agent of pursuer 0, in its body frame scaled by 1 / (2R)
     forward, left, heading = obs[:, 0, -3] * config.max_distance, obs[:, 0, -2] * config.max_distance, obs[:, 0, -1]
     yaw = pursuers[:, 0, 2]
     evader[:, 0] = pursuers[:, 0, 0] + np.cos(yaw) * forward - np.sin(yaw) * left
@@ -209,6 +214,10 @@ class ModelPursuerPolicy:
         self.normalizer = normalizer
         self.n_pursuers = int(shape[0])
         self.observation: str | None = infer_observation_kind(int(shape[1]), self.n_pursuers)
+        if self.observation == "standard" and self._shared_without_id and self.n_pursuers == 3:
+            # With 3 pursuers "standard" is "neighbours" (the same values); reading it as "neighbours" lets the
+            # shared actor drive any number of pursuers.
+            self.observation = "neighbours"
 
     @classmethod
     def load(
@@ -261,11 +270,15 @@ class ModelPursuerPolicy:
             )
 
     @property
+    def _shared_without_id(self) -> bool:
+        """Whether one actor drives every pursuer without reading the pursuer's index."""
+        actor = getattr(self.policy, "actor", None)
+        return bool(getattr(actor, "share_parameters", False) and not getattr(actor, "id_dim", 1))
+
+    @property
     def drives_any_number(self) -> bool:
         """Whether the model can drive a number of pursuers other than the one it was trained with."""
-        actor = getattr(self.policy, "actor", None)
-        shared = getattr(actor, "share_parameters", False) and not getattr(actor, "id_dim", 1)
-        return bool(shared) and self.observation in N_INDEPENDENT_OBSERVATIONS
+        return self._shared_without_id and self.observation in N_INDEPENDENT_OBSERVATIONS
 
     def predict(
         self,

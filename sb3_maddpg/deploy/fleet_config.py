@@ -250,7 +250,9 @@ class _Arena(_Section):
 
 class _Scenario(_Section):
     condition: Literal[1, 2, 3] = 1
-    observation: Literal["paper", "standard", "body", "pooled", "relative", "nearest", "angular"] = "paper"
+    observation: Literal["paper", "standard", "body", "pooled", "relative", "nearest", "angular", "neighbours"] = (
+        "paper"
+    )
     evader: Text = "voronoi"
     max_steps: Annotated[int, Strict(), Field(ge=1)] = 2500
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from pursuit_evasion.observations import same_observation
 from sb3_maddpg.application.policies import (
     SCRIPTED_POLICY_NAMES,
     ModelPursuerPolicy,
@@ -38,6 +39,6 @@ def make_policy(
             raise ValueError(f"unknown scripted policy {scripted!r}; expected one of {list(SCRIPTED_POLICY_NAMES)}")
         return ScriptedPursuerPolicy(scripted)
     policy = ModelPursuerPolicy.load(Path(model), trust_model=trust_model)
-    if observation is not None and observation != policy.observation:
+    if observation is not None and not same_observation(observation, policy.observation, policy.n_pursuers):
         raise ValueError(f"the model reads the {policy.observation!r} observation, not {observation!r}")
     return policy
