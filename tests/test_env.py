@@ -235,3 +235,54 @@ def test_a_mixture_of_evaders_runs_each_on_its_own_arenas():
     env = PursuitEvasionVecEnv(n_envs=4, seed=0, evader="voronoi+flee")
     env.reset()
     env.step(np.zeros((4, 3), dtype=np.float32))
+
+
+def test_parse_conditions_accepts_one_or_a_mixture_and_names_a_bad_value():
+    from pursuit_evasion.config import parse_conditions
+
+    assert parse_conditions(3) == (3,)
+    assert parse_conditions("3+1+2") == (3, 1, 2)
+    assert parse_conditions([2, 3]) == (2, 3)
+    for bad in (4, "3+4", "3+3", [], True, "fast"):
+        with pytest.raises(ValueError, match=r"unknown condition .*expected one of \[1, 2, 3\]"):
+            parse_conditions(bad)
+
+
+def test_mixture_of_conditions_runs_each_arena_as_its_own_condition():
+    """Arena b of a '3+1' mixture steps exactly as a single-condition simulator of condition 3 (b even) or 1
+    (b odd) from the same start, with the same evader mixture; so each arena's evader has its own speed and turn
+    rate, and an evader mixture hands each member its arenas' limits."""
+    from pursuit_evasion.core import make_simulator
+
+    def run(condition, n_arenas, starts):
+        sim = make_simulator(condition, evader="voronoi+flee", evader_training_scale=0.5, n_arenas=n_arenas)
+        sim.reset_arenas(range(n_arenas), [None] * n_arenas, [dict(pursuers=p, evader=e) for p, e in starts])
+        turns = np.tile([0.3, -0.2, 0.1], (n_arenas, 1))
+        for _ in range(40):
+            sim.step(turns)
+        return sim
+
+    rng = np.random.default_rng(0)
+    starts = []
+    for _ in range(4):
+        evader = np.array([*rng.uniform(-20, 20, 2), rng.uniform(-np.pi, np.pi)])
+        pursuers = np.array([[*(evader[:2] + rng.uniform(15, 30, 2) * rng.choice([-1, 1], 2)), 0.0] for _ in range(3)])
+        starts.append((pursuers, evader))
+    mixed = run("3+1", 4, starts)
+    np.testing.assert_allclose(mixed.evader_ctx.speed, [12.5, 10.0, 12.5, 10.0])
+    np.testing.assert_allclose(mixed.evader_ctx.max_turn_rate, 0.5 * np.pi * np.array([1.25, 1.0, 1.25, 1.0]))
+    # Arenas 0 and 1 run voronoi, 2 and 3 flee (b mod 2), in conditions 3, 1, 3, 1.
+    for b, condition in enumerate([3, 1, 3, 1]):
+        single = run(condition, 2, [starts[b - b % 2], starts[b - b % 2 + 1]])  # keeps arena b's evader
+        np.testing.assert_allclose(mixed.evader[b], single.evader[b % 2], atol=1e-12)
+        np.testing.assert_allclose(mixed.pursuers[b], single.pursuers[b % 2], atol=1e-12)
+    assert not np.allclose(mixed.evader[0], run(1, 2, starts[:2]).evader[0])  # the condition matters
+
+
+def test_mixture_of_conditions_refuses_evader_overrides_and_single_arena_runs_the_first():
+    from pursuit_evasion.core import make_simulator
+
+    with pytest.raises(ValueError, match=r"'3\+1' sets the evader's speed and turn rate; drop \['evader_speed'\]"):
+        make_simulator("3+1", evader_speed=5.0)
+    env = PursuitEvasionEnv(condition="2+1")
+    assert env.config.evader_speed == 11.0 and env.simulator.evader_ctx.speed.tolist() == [11.0]

@@ -122,7 +122,22 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
         ("PursuitEvasion-v0", {"policy": "CnnPolicy"}, r"policy must be one of \['MlpPolicy'\]"),
         ("PursuitEvasion-v0", {"policy_kwargs": "dict(net_arc=[64])"}, r"unknown policy_kwargs key\(s\) \['net_arc'\]"),
         ("PursuitEvasion-v0", {"policy_kwargs": "dict(net_arch=[64"}, r"policy_kwargs: .* is not a Python expression"),
-        ("PursuitEvasion-v0", {"env_kwargs": {"condition": 4}}, r"env_kwargs.condition must be one of \[1, 2, 3\]"),
+        (
+            "PursuitEvasion-v0",
+            {"env_kwargs": {"condition": 4}},
+            r"env_kwargs.condition: unknown condition 4; expected one of \[1, 2, 3\]",
+        ),
+        ("PursuitEvasion-v0", {"env_kwargs": {"condition": "3+3"}}, r"unknown condition '3\+3'; expected .* distinct"),
+        (
+            "PursuitEvasion-Encircle-C3-v0",
+            {"env_kwargs": {"condition": "1+3"}},
+            r"condition='1\+3' contradicts the env id .*a mixture of conditions starts with the id's",
+        ),
+        (
+            "PursuitEvasion-Encircle-C3-v0",
+            {"env_kwargs": {"condition": [3, 1], "evader_speed": 5.0}},
+            r"the mixture of conditions '3\+1' sets the evader's speed and turn rate; drop \['evader_speed'\]",
+        ),
         ("PursuitEvasion-v0", {"env_kwargs": {"reward": "dense"}}, r"reward must be one of \['encircle', 'standard'\]"),
         (
             "PursuitEvasion-v0",
@@ -253,3 +268,5 @@ def test_evaluation_scenario_uses_the_protocol_limit_and_full_strength_evader(tm
     assert (reward, evader) == ("encircle", "voronoi")
     path.write_text(path.read_text() + "    evader: voronoi+flee\n")  # trains against both, evaluated on the first
     assert eval_scenario(load_run_config(path))[2] == "voronoi"
+    path.write_text(path.read_text() + "    condition: 3+1+2\n")  # trains in the three, evaluated in the id's
+    assert eval_scenario(load_run_config(path))[0] == make_config(3)

@@ -21,6 +21,43 @@ CONDITIONS: dict[int, tuple[float, float]] = {
 REWARD_KINDS: tuple[str, ...] = ("encircle", "standard")
 
 
+def parse_conditions(condition: Any) -> tuple[int, ...]:
+    """The conditions of a ``condition`` argument: one of :data:`CONDITIONS` (``3``), or a mixture given as
+    ``"3+1+2"`` or ``[3, 1, 2]`` in which arena ``b`` of a batch runs the ``b mod k``-th condition (its evader
+    speed and turn rate), as an evader mixture does; the first condition is the scenario's own (its
+    :class:`ArenaConfig`, the one a run is evaluated in).
+
+    :raises ValueError: naming the value, if it is not a condition, a mixture of two or more, or if a
+        mixture repeats a condition.
+    """
+    if isinstance(condition, str):
+        parts: list[Any] = condition.split("+")
+        try:
+            parts = [int(part) for part in parts]
+        except ValueError:
+            parts = [condition]
+    elif isinstance(condition, list | tuple):
+        parts = list(condition)
+    else:
+        parts = [condition]
+    bad = [c for c in parts if isinstance(c, bool) or c not in CONDITIONS]
+    if bad or (len(parts) > 1 and len(set(parts)) != len(parts)) or not parts:
+        raise ValueError(
+            f"unknown condition {condition!r}; expected one of {sorted(CONDITIONS)} or a mixture of distinct "
+            "ones such as '3+1+2'"
+        )
+    return tuple(int(c) for c in parts)
+
+
+def check_mixture_overrides(conditions: tuple[int, ...], overrides: Any) -> None:
+    """Refuse scenario overrides that a mixture of conditions would silently replace (each arena's evader speed
+    and turn rate come from its condition)."""
+    fixed = sorted({"evader_speed", "evader_max_turn_rate"} & set(overrides))
+    if len(conditions) > 1 and fixed:
+        mixture = "+".join(map(str, conditions))
+        raise ValueError(f"the mixture of conditions '{mixture}' sets the evader's speed and turn rate; drop {fixed}")
+
+
 @dataclass(frozen=True)
 class ArenaConfig:
     """All constants of one pursuit-evasion scenario.

@@ -9,12 +9,19 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
-from pursuit_evasion.config import REWARD_KINDS, ArenaConfig, make_config
+from pursuit_evasion.config import (
+    CONDITIONS,
+    REWARD_KINDS,
+    ArenaConfig,
+    check_mixture_overrides,
+    make_config,
+    parse_conditions,
+)
 from pursuit_evasion.dynamics import step_unicycle
 from pursuit_evasion.evaders import EvaderFn, evader_context, make_evader
 from pursuit_evasion.geometry import control_circle, wrap_angle
@@ -48,19 +55,25 @@ def simulate_step(
     evader_pose: np.ndarray,
     pursuer_turn: np.ndarray,
     evader_turn: np.ndarray,
+    evader_speed: float | np.ndarray | None = None,
+    evader_turn_rate: float | np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Advance B arenas by one step: every agent moves with the command it chose from the same pre-step poses,
     then capture is checked on the new positions.
 
     :param pursuer_turn: ``[B, N]`` in [-1, 1] (times the pursuers' max turn rate).
     :param evader_turn: ``[B]`` in [-1, 1] (times the evader's max turn rate in effect).
+    :param evader_speed: the evader's speed, a number or ``[B]`` (a mixture of conditions); ``None``: ``config``'s.
+    :param evader_turn_rate: the evader's max turn rate in effect, likewise; ``None``: ``config``'s.
     :return: new pursuer poses ``[B, N, 3]``, evader pose ``[B, 3]``, captured ``[B]``.
     """
     radius = config.arena_radius
     pursuers = step_unicycle(
         pursuer_poses, pursuer_turn, config.pursuer_speed, config.pursuer_max_turn_rate, config.dt, radius
     )
-    evader = step_unicycle(evader_pose, evader_turn, config.evader_speed, config.evader_turn_rate, config.dt, radius)
+    speed = config.evader_speed if evader_speed is None else evader_speed
+    turn_rate = config.evader_turn_rate if evader_turn_rate is None else evader_turn_rate
+    evader = step_unicycle(evader_pose, evader_turn, speed, turn_rate, config.dt, radius)
     return pursuers, evader, captured_mask(pursuers[..., :2], evader[:, :2], config.capture_distance)
 
 
@@ -155,6 +168,9 @@ class PursuitEvasionSimulator:
         ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``
         (:data:`~.observations.OBSERVATION_KINDS`);
         ``None``: the reward's own (eq. 13 with the incircle reward).
+    :param conditions: a mixture of Table 3 conditions (:func:`~pursuit_evasion.config.parse_conditions`): arena
+        ``b`` runs the evader speed and turn rate (times ``config``'s training scale) of ``conditions[b mod k]``,
+        everything else from ``config``; ``None``: every arena runs ``config``'s evader.
     """
 
     def __init__(
@@ -164,6 +180,7 @@ class PursuitEvasionSimulator:
         evader: str | EvaderFn = "voronoi",
         n_arenas: int = 1,
         observation: str | None = None,
+        conditions: Sequence[int] | None = None,
     ) -> None:
         if reward not in REWARD_KINDS:
             raise ValueError(f"unknown reward {reward!r}; expected one of {list(REWARD_KINDS)}")
@@ -173,8 +190,15 @@ class PursuitEvasionSimulator:
         self.reward_kind = reward
         self.observation_kind = check_observation(observation, reward)
         self.evader_fn = make_evader(evader)
-        self.evader_ctx = evader_context(config)
         self.n_arenas = int(n_arenas)
+        self.conditions = None if conditions is None else parse_conditions(list(conditions))
+        self.evader_ctx = evader_context(config)
+        if self.conditions is not None:
+            # Per-arena evader limits (arena b: condition b mod k); the evaders read them from the context.
+            speed, turn = np.array(
+                [CONDITIONS[self.conditions[b % len(self.conditions)]] for b in range(self.n_arenas)]
+            ).T
+            self.evader_ctx = replace(self.evader_ctx, speed=speed, max_turn_rate=turn * config.evader_training_scale)
         self.obs_low, self.obs_high = observation_bounds(self.observation_kind, config.n_pursuers)
         n = config.n_pursuers
         self.pursuers = np.zeros((self.n_arenas, n, 3))
@@ -230,7 +254,13 @@ class PursuitEvasionSimulator:
             raise ValueError(f"pursuer turn commands must be finite, got {pursuer_turn.tolist()}")
         evader_turn = self.evader_turn()
         self.pursuers, self.evader, self.captured = simulate_step(
-            self.config, self.pursuers, self.evader, pursuer_turn, evader_turn
+            self.config,
+            self.pursuers,
+            self.evader,
+            pursuer_turn,
+            evader_turn,
+            self.evader_ctx.speed,
+            self.evader_ctx.max_turn_rate,
         )
         self.steps += 1
         circle = self.circle()
@@ -262,7 +292,7 @@ class PursuitEvasionSimulator:
 
 
 def make_simulator(
-    condition: int | None = 1,
+    condition: int | str | Sequence[int] | None = 1,
     reward: str = "encircle",
     n_pursuers: int = 3,
     n_boundary_points: int = 64,
@@ -273,15 +303,27 @@ def make_simulator(
     **config_overrides: Any,
 ) -> PursuitEvasionSimulator:
     """The simulator behind every front, from the fronts' keyword arguments (documented on
-    :class:`~pursuit_evasion.env.PursuitEvasionEnv`); ``config_overrides`` are other ArenaConfig fields."""
+    :class:`~pursuit_evasion.env.PursuitEvasionEnv`); ``config_overrides`` are other ArenaConfig fields.
+    ``condition`` may be a mixture (``"3+1+2"``, see :func:`~pursuit_evasion.config.parse_conditions`)."""
+    conditions = None if condition is None else parse_conditions(condition)
+    mixed = conditions is not None and len(conditions) > 1
+    if conditions is not None:
+        check_mixture_overrides(conditions, config_overrides)
     config = make_config(
-        condition,
+        None if conditions is None else conditions[0],
         n_pursuers=n_pursuers,
         n_boundary_points=n_boundary_points,
         evader_training_scale=evader_training_scale,
         **config_overrides,
     )
-    return PursuitEvasionSimulator(config, reward=reward, evader=evader, n_arenas=n_arenas, observation=observation)
+    return PursuitEvasionSimulator(
+        config,
+        reward=reward,
+        evader=evader,
+        n_arenas=n_arenas,
+        observation=observation,
+        conditions=conditions if mixed else None,
+    )
 
 
 def check_render_mode(render_mode: str | None, accepted: Sequence[str]) -> None:

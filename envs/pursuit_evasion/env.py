@@ -4,6 +4,7 @@ rewards in ``info["agent_rewards"]``)."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -51,7 +52,8 @@ class TrailRecorder:
 class PursuitEvasionEnv(gym.Env):
     """Pursuit-evasion in a circular arena (paper 3.3-3.6) for N pursuers against a scripted evader.
 
-    :param condition: Table 3 condition 1, 2 or 3 (evader speed and turn rate).
+    :param condition: Table 3 condition 1, 2 or 3 (evader speed and turn rate), or a mixture such as ``"3+1+2"``
+        (arena ``b`` runs the ``b mod k``-th; a single arena the first).
     :param reward: ``"encircle"`` (the paper's incircle reward and eq. 13 observation) or ``"standard"``
         (the baseline's distance reward and relative-pose observation).
     :param n_pursuers: number of pursuers N >= 3.
@@ -72,7 +74,7 @@ class PursuitEvasionEnv(gym.Env):
 
     def __init__(
         self,
-        condition: int = 1,
+        condition: int | str | Sequence[int] = 1,
         reward: str = "encircle",
         n_pursuers: int = 3,
         n_boundary_points: int = 64,

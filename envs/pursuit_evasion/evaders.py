@@ -10,7 +10,7 @@ several evaders at once.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -38,18 +38,29 @@ class EvaderContext:
 
     :param arena_radius: arena radius (m).
     :param dt: step length (s).
-    :param speed: the evader's linear speed (m/s).
-    :param max_turn_rate: the evader's max angular velocity in effect (rad/s), after any training scale.
+    :param speed: the evader's linear speed (m/s): a number, or ``[B]`` per arena when the arenas run a mixture of
+        conditions (:func:`~pursuit_evasion.config.parse_conditions`).
+    :param max_turn_rate: the evader's max angular velocity in effect (rad/s), after any training scale; a number
+        or ``[B]`` like ``speed``.
     :param n_boundary_points: number of virtual Voronoi sites on the arena circle.
     :param capture_distance: centre distance at which a pursuer captures (m).
     """
 
     arena_radius: float
     dt: float
-    speed: float
-    max_turn_rate: float
+    speed: float | np.ndarray
+    max_turn_rate: float | np.ndarray
     n_boundary_points: int = 64
     capture_distance: float = 5.0
+
+    def select(self, rows: np.ndarray) -> EvaderContext:
+        """The context of some arenas of the batch (``rows``: a boolean mask or indices), for an evader that runs
+        on part of a batch; per-arena speeds and turn rates are sliced, numbers kept."""
+
+        def part(value: float | np.ndarray) -> float | np.ndarray:
+            return value[rows] if isinstance(value, np.ndarray) else value
+
+        return replace(self, speed=part(self.speed), max_turn_rate=part(self.max_turn_rate))
 
 
 EvaderFn = Callable[[np.ndarray, np.ndarray, EvaderContext], np.ndarray]
@@ -101,7 +112,7 @@ def flee_evader(evader_pose: np.ndarray, pursuer_poses: np.ndarray, ctx: EvaderC
     rows = np.arange(evader_pose.shape[0])
     away = rel[rows, nearest] / np.maximum(dist[rows, nearest], 1e-9)[:, None]
     radius = np.hypot(evader_pose[:, 0], evader_pose[:, 1])
-    margin = max(4.0 * ctx.speed / ctx.max_turn_rate, 1.0)
+    margin = np.maximum(4.0 * np.asarray(ctx.speed) / ctx.max_turn_rate, 1.0)
     push = 2.0 * np.clip((radius - (ctx.arena_radius - margin)) / margin, 0.0, 1.0)
     inward = -evader_pose[:, :2] / np.maximum(radius, 1e-9)[:, None]
     return steer_towards(evader_pose, away + push[:, None] * inward, ctx)
@@ -139,7 +150,7 @@ def mixed_evader(names: Sequence[str]) -> EvaderFn:
         for k, member in enumerate(members):
             rows = which == k
             if rows.any():
-                turns[rows] = member(evader_pose[rows], pursuer_poses[rows], ctx)
+                turns[rows] = member(evader_pose[rows], pursuer_poses[rows], ctx.select(rows))
         return turns
 
     mixture.__name__ = "+".join(names)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -24,7 +25,8 @@ class PursuitEvasionParallelEnv(ParallelEnv):
     acts with one turn command (``Box(1,)`` in [-1, 1]) and receives its own reward. ``state()`` is the global
     state: every agent's pose, x / R, y / R, yaw / pi, pursuers first then the evader.
 
-    :param condition: Table 3 condition.
+    :param condition: Table 3 condition 1, 2 or 3 (evader speed and turn rate), or a mixture such as ``"3+1+2"``
+        (arena ``b`` runs the ``b mod k``-th; a single arena the first).
     :param reward: ``"encircle"`` or ``"standard"``.
     :param n_pursuers: number of pursuers.
     :param n_boundary_points: virtual Voronoi sites on the arena circle.
@@ -47,7 +49,7 @@ class PursuitEvasionParallelEnv(ParallelEnv):
 
     def __init__(
         self,
-        condition: int = 1,
+        condition: int | str | Sequence[int] = 1,
         reward: str = "encircle",
         n_pursuers: int = 3,
         n_boundary_points: int = 64,

@@ -28,7 +28,8 @@ class PursuitEvasionVecEnv(VecEnv):
 
     :param n_envs: number of arenas.
     :param seed: base seed (arena i gets ``seed + i``); ``None`` draws fresh entropy.
-    :param condition: Table 3 condition.
+    :param condition: Table 3 condition 1, 2 or 3 (evader speed and turn rate), or a mixture such as ``"3+1+2"``
+        (arena ``b`` runs the ``b mod k``-th; a single arena the first).
     :param reward: ``"encircle"`` or ``"standard"``.
     :param n_pursuers: number of pursuers.
     :param n_boundary_points: virtual Voronoi sites on the arena circle.
@@ -46,7 +47,7 @@ class PursuitEvasionVecEnv(VecEnv):
         self,
         n_envs: int = 1,
         seed: int | None = None,
-        condition: int = 1,
+        condition: int | str | Sequence[int] = 1,
         reward: str = "encircle",
         n_pursuers: int = 3,
         n_boundary_points: int = 64,

@@ -29,7 +29,13 @@ import yaml
 from gymnasium import spaces
 from stable_baselines3.common.utils import ConstantSchedule
 
-from pursuit_evasion.config import CONDITIONS, REWARD_KINDS, ArenaConfig, make_config
+from pursuit_evasion.config import (
+    REWARD_KINDS,
+    ArenaConfig,
+    check_mixture_overrides,
+    make_config,
+    parse_conditions,
+)
 from pursuit_evasion.evaders import make_evader
 from pursuit_evasion.observations import OBSERVATION_KINDS, check_observation, observation_dim
 from pursuit_evasion.registration import SCENARIO_ENV_IDS, is_pursuit_evasion_id, registered_kwargs
@@ -207,16 +213,25 @@ def validate_env_kwargs(env_id: str, env_kwargs: Any, where: str) -> ArenaConfig
     if unknown:
         raise ConfigError(f"{where}: unknown env_kwargs key(s) {unknown}; accepted: {accepted}")
     fixed = registered_kwargs(env_id)
+    merged = {**fixed, **env_kwargs}
+    try:
+        conditions = parse_conditions(merged.pop("condition", 1))
+    except ValueError as exc:
+        raise ConfigError(f"{where}: env_kwargs.condition: {exc}") from None
+    # A mixture of conditions trains in several; the run is evaluated in its first, which is the id's.
+    given = {"condition": conditions[0], "reward": env_kwargs.get("reward")}
     for key in ("condition", "reward"):
-        if key in env_kwargs and key in fixed and env_kwargs[key] != fixed[key]:
+        if key in env_kwargs and key in fixed and given[key] != fixed[key]:
             raise ConfigError(
                 f"{where}: env_kwargs.{key}={env_kwargs[key]!r} contradicts the env id {env_id!r} ({key}="
                 f"{fixed[key]!r}); use that scenario's id ({sorted(SCENARIO_ENV_IDS)}) or PursuitEvasion-v0"
+                + (" (a mixture of conditions starts with the id's)" if key == "condition" else "")
             )
-    merged = {**fixed, **env_kwargs}
-    condition = merged.pop("condition", 1)
-    if condition not in CONDITIONS or isinstance(condition, bool):
-        raise ConfigError(f"{where}: env_kwargs.condition must be one of {sorted(CONDITIONS)}, got {condition!r}")
+    try:
+        check_mixture_overrides(conditions, merged)
+    except ValueError as exc:
+        raise ConfigError(f"{where}: env_kwargs: {exc}") from None
+    condition = conditions[0]
     reward = merged.pop("reward", "encircle")
     if reward not in REWARD_KINDS:
         raise ConfigError(f"{where}: env_kwargs.reward must be one of {list(REWARD_KINDS)}, got {reward!r}")

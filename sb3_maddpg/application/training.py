@@ -47,7 +47,7 @@ from typing import Any
 import numpy as np
 
 import sb3_maddpg
-from pursuit_evasion.config import ArenaConfig, make_config
+from pursuit_evasion.config import ArenaConfig, make_config, parse_conditions
 from sb3_maddpg.application.evaluation import ConditionResult, run_episodes, summarize
 from sb3_maddpg.application.policies import ModelPursuerPolicy, ObservationNormalizer, ScriptedPursuerPolicy
 from sb3_maddpg.application.run_config import (
@@ -227,13 +227,14 @@ def new_run_dir(root: str | Path, name: str, now: dt.datetime | None = None) -> 
 def eval_scenario(run_config: RunConfig) -> tuple[ArenaConfig, str, str]:
     """The evaluation scenario of a run: the training scenario with the full-strength evader and the protocol's
     time limit (2500 steps = 250 s), whatever the training episodes' ``max_steps``. A run that trains against a
-    mixture of evaders (``"voronoi+flee"``) is evaluated against the first of them alone, so that its periodic
+    mixture of evaders (``"voronoi+flee"``) is evaluated against the first of them alone (and one that trains in a
+    mixture of conditions, ``"3+1+2"``, in the first), so that its periodic
     figures (and its best model) stay comparable with a run's against that evader.
 
     :return: ``(config, reward kind, evader name)``.
     """
     kwargs = dict(run_config.env_kwargs)
-    condition = kwargs.pop("condition", 1)
+    condition = parse_conditions(kwargs.pop("condition", 1))[0]
     reward = kwargs.pop("reward", "encircle")
     evader = kwargs.pop("evader", "voronoi").split("+")[0]
     kwargs.pop("render_mode", None)
