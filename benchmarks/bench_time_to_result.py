@@ -30,14 +30,15 @@ def time_to_result(run_dir: Path, target: float) -> dict:
     updates_per_env_step = entry.get("gradient_steps", 1) / (entry.get("n_envs", 1) * entry.get("train_freq", 1))
     warmup = entry.get("learning_starts", 0)  # random steps before the first update
     rows = list(csv.DictReader((run_dir / "summary.csv").open()))
-    for row in rows:
+    wall_s = run_wall_seconds(rows)
+    for row, seconds in zip(rows, wall_s, strict=True):
         if row["eval_capture_rate"] and float(row["eval_capture_rate"]) >= target:
             steps = int(row["timesteps"])
             return {
                 "run": str(run_dir),
                 "reached": True,
                 "capture_rate": float(row["eval_capture_rate"]),
-                "wall_min": float(row["session_time_s"]) / 60,
+                "wall_min": seconds / 60,
                 "env_steps": steps,
                 "gradient_steps": int(max(steps - warmup, 0) * updates_per_env_step),
             }
@@ -46,9 +47,23 @@ def time_to_result(run_dir: Path, target: float) -> dict:
         "run": str(run_dir),
         "reached": False,
         "best_capture_rate": max((float(r["eval_capture_rate"]) for r in rows if r["eval_capture_rate"]), default=0),
-        "wall_min": float(last.get("session_time_s", 0)) / 60,
+        "wall_min": (wall_s[-1] if wall_s else 0.0) / 60,
         "env_steps": int(last.get("timesteps", 0)),
     }
+
+
+def run_wall_seconds(rows: list[dict]) -> list[float]:
+    """Training wall seconds since the run's start at each summary row, summed over its sessions: a resumed run's
+    ``session_time_s`` starts again from zero, so each earlier session adds its last figure (the time between
+    that session's last row and its stop, and between sessions, is left out)."""
+    total, offset, previous = [], 0.0, 0.0
+    for row in rows:
+        seconds = float(row["session_time_s"])
+        if seconds < previous:  # a new session (--resume)
+            offset += previous
+        previous = seconds
+        total.append(offset + seconds)
+    return total
 
 
 def main() -> None:

@@ -33,3 +33,13 @@ def test_first_evaluation_at_the_target_gives_minutes_steps_and_updates(tmp_path
 def test_a_run_that_never_reaches_the_target_says_so(tmp_path):
     result = _module().time_to_result(_run(tmp_path, [0.2, 0.5]), 0.932)
     assert not result["reached"] and result["best_capture_rate"] == 0.5 and result["env_steps"] == 75000
+
+
+def test_a_resumed_run_counts_the_minutes_of_every_session(tmp_path):
+    run = _run(tmp_path, [0.2, 0.5])
+    with (run / "summary.csv").open("a") as summary:  # resumed: session_time_s starts again
+        summary.write("112500,300,0.6\n150000,540,0.95\n")
+    result = _module().time_to_result(run, 0.932)
+    assert result["reached"] and result["env_steps"] == 150000 and result["wall_min"] == (1200 + 540) / 60
+    result = _module().time_to_result(run, 0.99)
+    assert not result["reached"] and result["wall_min"] == (1200 + 540) / 60
