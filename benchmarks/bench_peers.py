@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import importlib.util
 import platform
 import statistics
@@ -146,8 +147,11 @@ def make_parallel_env() -> PursuitEvasionParallelEnv:
 # --- sb3-maddpg -----------------------------------------------------------------------------------------------
 
 
-def train_sb3_maddpg(n_envs: int, seed: int, steps: int, settings: Settings, update_reps: int) -> tuple:
-    """sb3-maddpg's MADDPG on ``PursuitEvasionVecEnv`` (``n_envs`` arenas, ``gradient_steps=n_envs``).
+def train_sb3_maddpg(
+    n_envs: int, seed: int, steps: int, settings: Settings, update_reps: int, actor_output_scale: float = 1.0
+) -> tuple:
+    """sb3-maddpg's MADDPG on ``PursuitEvasionVecEnv`` (``n_envs`` arenas, ``gradient_steps=n_envs``);
+    ``actor_output_scale`` is the policy option of that name (the ``sb3-maddpg-vanish`` ablation runs 0.1).
 
     :return: ``(policy, timed_steps, seconds, updates_per_s)``: the trained actors as a ``PursuerPolicy``, the env
         steps timed (after ``learning_starts``), their wall seconds, and updates/s of ``model.train`` alone.
@@ -176,6 +180,7 @@ def train_sb3_maddpg(n_envs: int, seed: int, steps: int, settings: Settings, upd
         policy_kwargs={
             "net_arch": {"pi": list(settings.actor_layers), "qf": list(settings.critic_layers)},
             "critic_action_layer": 1,
+            "actor_output_scale": actor_output_scale,
         },
         torch_threads=1,
         seed=seed,
@@ -651,7 +656,11 @@ IMPLEMENTATIONS: dict[str, tuple[str | None, Callable[..., tuple]]] = {
     "TorchRL": ("torchrl", train_torchrl),
     "AgileRL": ("agilerl", train_agilerl),
     "BenchMARL": ("benchmarl", train_benchmarl),
+    # ablations of the differences against a peer, run only when named in --only
+    "sb3-maddpg-vanish": (None, functools.partial(train_sb3_maddpg, actor_output_scale=0.1)),
 }
+#: Implementations that run only when ``--only`` names them.
+ABLATIONS = {"sb3-maddpg-vanish"}
 
 #: Peers that cannot be installed beside constraints.txt's pins (pip's resolver), so each runs in a venv of its own
 #: that pins its versions in the file named (with the project installed there too; docs/benchmarks.md has the
@@ -694,7 +703,7 @@ def available(only: list[str] | None) -> list[str]:
     """The implementations that can run in this interpreter (of ``only`` if given); prints which cannot, and why."""
     names = []
     for name, (module, _) in IMPLEMENTATIONS.items():
-        if only and name not in only:
+        if (only and name not in only) or (name in ABLATIONS and not (only and name in only)):
             continue
         if module is None or importlib.util.find_spec(module) is not None:
             names.append(name)

@@ -73,3 +73,11 @@ def test_bench_peers_quick_benchmarl():
     )
     out = _run("bench_peers.py", "--quick", "--markdown", "--only", "sb3-maddpg", "BenchMARL", timeout=600)
     assert "| sb3-maddpg | 1 |" in out and "| BenchMARL | 1 |" in out and "| BenchMARL | 8 |" in out
+
+
+def test_bench_peers_quick_ablation_runs_only_when_named():
+    """The sb3-maddpg ablations of the differences against AgileRL (docs/benchmarks.md) run in the project's venv."""
+    out = _run("bench_peers.py", "--quick", "--markdown", "--only", "sb3-maddpg", "sb3-maddpg-vanish", timeout=600)
+    assert "| sb3-maddpg | 1 |" in out and "| sb3-maddpg-vanish | 1 |" in out
+    out = _run("bench_peers.py", "--quick", "--markdown", "--only", "sb3-maddpg", timeout=600)
+    assert "sb3-maddpg-vanish" not in out

@@ -588,3 +588,23 @@ def test_logger_csv_has_per_agent_keys(tmp_path: Path) -> None:
     with open(tmp_path / "progress.csv") as f:
         header = next(csv.reader(io.StringIO(f.read())))
     assert {"train/actor_loss_2", "train/critic_loss_0", "train/q_mean_1", "rollout/capture_rate"} <= set(header)
+
+
+def test_actor_output_scale_shrinks_only_the_initial_output_layer_and_survives_save_load(tmp_path: Path) -> None:
+    env = nav_env(n_agents=3)
+    th.manual_seed(0)
+    plain = tiny_model(env, seed=0)
+    scaled = tiny_model(env, seed=0, policy_kwargs={**TINY, "actor_output_scale": 0.1})
+    plain_layers, scaled_layers = plain.policy.actor.layers, scaled.policy.actor.layers
+    for k, (a, b) in enumerate(zip(plain_layers, scaled_layers, strict=True)):
+        factor = 0.1 if k == len(plain_layers) - 1 else 1.0  # the same draw (same seed), the last layer scaled
+        th.testing.assert_close(b.weight, factor * a.weight)
+        th.testing.assert_close(b.bias, factor * a.bias)
+    th.testing.assert_close(scaled.policy.actor_target.layers[-1].weight, scaled_layers[-1].weight)
+    obs = env.reset(seed=1)[0]
+    assert np.abs(scaled.predict(obs)[0]).max() < np.abs(plain.predict(obs)[0]).max()
+    scaled.save(tmp_path / "s.zip")
+    assert load_policy(tmp_path / "s.zip").actor_output_scale == 0.1
+    for bad in (0, -1.0, float("nan"), True, "small"):
+        with pytest.raises(ValueError, match=r"actor_output_scale must be a finite number > 0, got"):
+            tiny_model(env, policy_kwargs={**TINY, "actor_output_scale": bad})

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import math
 import pathlib
 from typing import Any, Literal
 
@@ -65,6 +66,8 @@ class MultiAgentActor(nn.Module):
     :param append_agent_id: with ``share_parameters``, append a one-hot agent index to the observation;
         without it the shared actor is fully symmetric and can drive any number of agents.
     :param layer_norm: a LayerNorm after every hidden layer, before its activation.
+    :param output_scale: factor on the output layer's initial weights and biases (1: ``nn.Linear``'s draw; 0.1:
+        near-zero initial actions, as AgileRL's ``output_vanish``).
     """
 
     def __init__(
@@ -77,6 +80,7 @@ class MultiAgentActor(nn.Module):
         share_parameters: bool = False,
         append_agent_id: bool = True,
         layer_norm: bool = False,
+        output_scale: float = 1.0,
     ) -> None:
         super().__init__()
         self.n_agents = n_agents
@@ -89,6 +93,9 @@ class MultiAgentActor(nn.Module):
         self.id_dim = n_agents if (share_parameters and append_agent_id) else 0
         dims = [obs_dim + self.id_dim, *self.net_arch, act_dim]
         self.layers = nn.ModuleList(BatchedLinear(self.n_members, dims[k], dims[k + 1]) for k in range(len(dims) - 1))
+        with th.no_grad():
+            self.layers[-1].weight.mul_(output_scale)
+            self.layers[-1].bias.mul_(output_scale)
         self.norms = _layer_norms(self.n_members, self.net_arch, layer_norm)
         self.activation = activation_fn()
         self.register_buffer("agent_ids", th.eye(n_agents), persistent=False)
@@ -337,6 +344,8 @@ class MADDPGPolicy(BasePolicy):
         agent's observation and action: independent DDPG, for ablations).
     :param layer_norm: A LayerNorm after every hidden layer, before its activation: ``True`` in the actors and
         the critics, ``"critic"`` or ``"actor"`` in those only, ``False`` (default) in none.
+    :param actor_output_scale: Factor (> 0) on the actors' output-layer initial weights and biases: 1 (default)
+        keeps ``nn.Linear``'s draw, 0.1 starts from near-zero actions as AgileRL's actors do (``output_vanish``).
     :param optimizer_class: The optimizer to use, ``th.optim.Adam`` by default.
     :param optimizer_kwargs: Additional keyword arguments, excluding the learning rate, to pass to the
         optimizer. Default for Adam/AdamW: ``{"fused": True}`` (one fused kernel per step on CPU and CUDA).
@@ -362,6 +371,7 @@ class MADDPGPolicy(BasePolicy):
         append_agent_id: bool = True,
         critic_input: Literal["joint", "local"] = "joint",
         layer_norm: bool | Literal["actor", "critic"] = False,
+        actor_output_scale: float = 1.0,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = False,
@@ -390,6 +400,10 @@ class MADDPGPolicy(BasePolicy):
             raise ValueError(f"critic_input must be one of {CRITIC_INPUTS}, got {critic_input!r}")
         if not isinstance(layer_norm, bool | str) or layer_norm not in LAYER_NORMS:
             raise ValueError(f"layer_norm must be one of {list(LAYER_NORMS)}, got {layer_norm!r}")
+        if isinstance(actor_output_scale, bool) or not (
+            isinstance(actor_output_scale, int | float) and math.isfinite(actor_output_scale) and actor_output_scale > 0
+        ):
+            raise ValueError(f"actor_output_scale must be a finite number > 0, got {actor_output_scale!r}")
         self.net_arch = net_arch
         self.activation_fn = activation_fn
         self.critic_action_layer = critic_action_layer
@@ -399,6 +413,7 @@ class MADDPGPolicy(BasePolicy):
         self.append_agent_id = bool(append_agent_id)
         self.critic_input = critic_input
         self.layer_norm = layer_norm
+        self.actor_output_scale = float(actor_output_scale)
         self._build(lr_schedule)
 
     def make_actor(self) -> MultiAgentActor:
@@ -412,6 +427,7 @@ class MADDPGPolicy(BasePolicy):
             share_parameters=self.share_actor,
             append_agent_id=self.append_agent_id,
             layer_norm=LAYER_NORMS[self.layer_norm][0],
+            output_scale=self.actor_output_scale,
         )
 
     def make_critic(self) -> MultiAgentCritic:
@@ -468,6 +484,7 @@ class MADDPGPolicy(BasePolicy):
                 append_agent_id=self.append_agent_id,
                 critic_input=self.critic_input,
                 layer_norm=self.layer_norm,
+                actor_output_scale=self.actor_output_scale,
                 lr_schedule=self._dummy_schedule,  # dummy lr schedule, not needed for loading policy alone
                 optimizer_class=self.optimizer_class,
                 optimizer_kwargs=self.optimizer_kwargs,
