@@ -30,7 +30,9 @@ def time_to_result(run_dir: Path, target: float) -> dict:
     updates_per_env_step = entry.get("gradient_steps", 1) / (entry.get("n_envs", 1) * entry.get("train_freq", 1))
     warmup = entry.get("learning_starts", 0)  # random steps before the first update
     rows = list(csv.DictReader((run_dir / "summary.csv").open()))
-    wall_s = run_wall_seconds(rows)
+    run_record = run_dir / "run.json"
+    sessions = json.loads(run_record.read_text()).get("sessions", []) if run_record.exists() else []
+    wall_s = run_wall_seconds(rows, [int(session.get("from_steps", 0)) for session in sessions] or None)
     for row, seconds in zip(rows, wall_s, strict=True):
         if row["eval_capture_rate"] and float(row["eval_capture_rate"]) >= target:
             steps = int(row["timesteps"])
@@ -52,14 +54,23 @@ def time_to_result(run_dir: Path, target: float) -> dict:
     }
 
 
-def run_wall_seconds(rows: list[dict]) -> list[float]:
-    """Training wall seconds since the run's start at each summary row, summed over its sessions: a resumed run's
-    ``session_time_s`` starts again from zero, so each earlier session adds its last figure (the time between
-    that session's last row and its stop, and between sessions, is left out)."""
-    total, offset, previous = [], 0.0, 0.0
+def run_wall_seconds(rows: list[dict], session_starts: list[int] | None = None) -> list[float]:
+    """Training wall seconds since the run's start at each summary row, summed over its sessions (a resumed run's
+    ``session_time_s`` starts again from zero; the time between a session's last row and its stop, and between
+    sessions, is left out). ``session_starts``: the env steps each session started from (``run.json``'s
+    ``from_steps``); without them a drop in ``session_time_s`` marks a new session. A row without a time (a run
+    cut off while writing it) repeats the previous figure."""
+    total, offset, previous, session = [], 0.0, 0.0, 0
+    starts = sorted(session_starts or [])
     for row in rows:
-        seconds = float(row["session_time_s"])
-        if seconds < previous:  # a new session (--resume)
+        text = (row.get("session_time_s") or "").strip()
+        seconds = float(text) if text else previous
+        steps = int(row["timesteps"])
+        new_session = seconds < previous
+        if starts:
+            index = sum(1 for start in starts if start < steps) - 1
+            new_session, session = index > session, max(index, session)
+        if new_session:  # a resumed session: the earlier ones' time comes first
             offset += previous
         previous = seconds
         total.append(offset + seconds)

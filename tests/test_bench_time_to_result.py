@@ -43,3 +43,17 @@ def test_a_resumed_run_counts_the_minutes_of_every_session(tmp_path):
     assert result["reached"] and result["env_steps"] == 150000 and result["wall_min"] == (1200 + 540) / 60
     result = _module().time_to_result(run, 0.99)
     assert not result["reached"] and result["wall_min"] == (1200 + 540) / 60
+
+
+def test_sessions_come_from_run_json_where_the_time_does_not_drop(tmp_path):
+    """A first session with one row (300 s) and a resumed one whose first row comes later (320 s): no drop in
+    session_time_s, but run.json's from_steps says where the second session began; an unwritten time repeats."""
+    import json
+
+    run = _run(tmp_path, [0.2])
+    (run / "summary.csv").write_text(
+        "timesteps,session_time_s,eval_capture_rate\n37500,300,0.2\n75000,320,0.5\n112500,,\n"
+    )
+    (run / "run.json").write_text(json.dumps({"sessions": [{"from_steps": 0}, {"from_steps": 37500}]}))
+    result = _module().time_to_result(run, 0.932)
+    assert not result["reached"] and result["wall_min"] == (300 + 320) / 60

@@ -249,9 +249,10 @@ def test_parse_conditions_accepts_one_or_a_mixture_and_names_a_bad_value():
 
 
 def test_mixture_of_conditions_runs_each_arena_as_its_own_condition():
-    """Arena b of a '3+1' mixture steps exactly as a single-condition simulator of condition 3 (b even) or 1
-    (b odd) from the same start, with the same evader mixture; so each arena's evader has its own speed and turn
-    rate, and an evader mixture hands each member its arenas' limits."""
+    """Arena b of a '3+1+2' mixture with the evaders 'voronoi+flee' steps exactly as a single-condition simulator of
+    condition (3, 1, 2)[b mod 3] from the same start, with evader b mod 2; so each arena's evader has its own speed
+    and turn rate, every (evader, condition) pair occurs, and an evader mixture hands each member its arenas'
+    limits."""
     from pursuit_evasion.core import make_simulator
 
     def run(condition, n_arenas, starts):
@@ -264,16 +265,18 @@ def test_mixture_of_conditions_runs_each_arena_as_its_own_condition():
 
     rng = np.random.default_rng(0)
     starts = []
-    for _ in range(4):
+    for _ in range(6):
         evader = np.array([*rng.uniform(-20, 20, 2), rng.uniform(-np.pi, np.pi)])
         pursuers = np.array([[*(evader[:2] + rng.uniform(15, 30, 2) * rng.choice([-1, 1], 2)), 0.0] for _ in range(3)])
         starts.append((pursuers, evader))
-    mixed = run("3+1", 4, starts)
-    np.testing.assert_allclose(mixed.evader_ctx.speed, [12.5, 10.0, 12.5, 10.0])
-    np.testing.assert_allclose(mixed.evader_ctx.max_turn_rate, 0.5 * np.pi * np.array([1.25, 1.0, 1.25, 1.0]))
-    # Arenas 0 and 1 run voronoi, 2 and 3 flee (b mod 2), in conditions 3, 1, 3, 1.
-    for b, condition in enumerate([3, 1, 3, 1]):
-        single = run(condition, 2, [starts[b - b % 2], starts[b - b % 2 + 1]])  # keeps arena b's evader
+    mixed = run("3+1+2", 6, starts)
+    conditions = [3, 1, 2, 3, 1, 2]
+    np.testing.assert_allclose(mixed.evader_ctx.speed, [{1: 10.0, 2: 11.0, 3: 12.5}[c] for c in conditions])
+    turn_rates = [{1: 1.0, 2: 1.1, 3: 1.25}[c] for c in conditions]
+    np.testing.assert_allclose(mixed.evader_ctx.max_turn_rate, 0.5 * np.pi * np.array(turn_rates))
+    # Arena b runs evader b mod 2 (voronoi, flee, ...) in condition conditions[b]: all six pairs.
+    for b, condition in enumerate(conditions):
+        single = run(condition, 2, [starts[b - b % 2], starts[b - b % 2 + 1]])  # its arena b % 2 is arena b
         np.testing.assert_allclose(mixed.evader[b], single.evader[b % 2], atol=1e-12)
         np.testing.assert_allclose(mixed.pursuers[b], single.pursuers[b % 2], atol=1e-12)
     assert not np.allclose(mixed.evader[0], run(1, 2, starts[:2]).evader[0])  # the condition matters
@@ -284,5 +287,12 @@ def test_mixture_of_conditions_refuses_evader_overrides_and_single_arena_runs_th
 
     with pytest.raises(ValueError, match=r"'3\+1' sets the evader's speed and turn rate; drop \['evader_speed'\]"):
         make_simulator("3+1", evader_speed=5.0)
+    with pytest.raises(ValueError, match=r"\(2 evaders\) and condition '3\+1' \(2 conditions\) share a factor"):
+        make_simulator("3+1", evader="voronoi+flee", n_arenas=4)
+    with pytest.raises(ValueError, match=r"is not condition 3's"):
+        from pursuit_evasion.config import make_config
+        from pursuit_evasion.core import PursuitEvasionSimulator
+
+        PursuitEvasionSimulator(make_config(1), conditions=[3, 1])
     env = PursuitEvasionEnv(condition="2+1")
     assert env.config.evader_speed == 11.0 and env.simulator.evader_ctx.speed.tolist() == [11.0]

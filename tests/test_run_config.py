@@ -135,7 +135,7 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
         ),
         (
             "PursuitEvasion-Encircle-C3-v0",
-            {"env_kwargs": {"condition": [3, 1], "evader_speed": 5.0}},
+            {"n_envs": 2, "env_kwargs": {"condition": [3, 1], "evader_speed": 5.0}},
             r"the mixture of conditions '3\+1' sets the evader's speed and turn rate; drop \['evader_speed'\]",
         ),
         ("PursuitEvasion-v0", {"env_kwargs": {"reward": "dense"}}, r"reward must be one of \['encircle', 'standard'\]"),
@@ -150,6 +150,11 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
         ("PursuitEvasion-v0", {"env_kwargs": {"arena_radius": -70.0}}, r"arena_radius must be a finite number > 0"),
         ("PursuitEvasion-v0", {"env_kwargs": {"evader_training_scale": 1.5}}, r"evader_training_scale must be in"),
         ("PursuitEvasion-Encircle-C1-v0", {"env_kwargs": {"condition": 2}}, r"contradicts the env id"),
+        (
+            "PursuitEvasion-Encircle-C3-v0",
+            {"n_envs": 2, "env_kwargs": {"condition": "3+1+2"}},
+            r"condition='3\+1\+2' mixes 3 and needs n_envs >= 3 \(arena b runs member b mod 3\), got n_envs=2",
+        ),
         ("PursuitEvasion-v0", {"env_kwargs": [1, 2]}, r"env_kwargs must be a mapping"),
         (
             "PursuitEvasion-v0",
@@ -260,7 +265,7 @@ def test_evaluation_scenario_uses_the_protocol_limit_and_full_strength_evader(tm
 
     path = tmp_path / "short.yml"
     path.write_text(
-        "PursuitEvasion-Encircle-C3-v0:\n  n_timesteps: 100\n  policy: MlpPolicy\n"
+        "PursuitEvasion-Encircle-C3-v0:\n  n_timesteps: 100\n  policy: MlpPolicy\n  n_envs: 6\n"
         "  env_kwargs:\n    max_steps: 500\n    evader_training_scale: 0.5\n    observation: body\n"
     )
     config, reward, evader = eval_scenario(load_run_config(path))
@@ -270,3 +275,12 @@ def test_evaluation_scenario_uses_the_protocol_limit_and_full_strength_evader(tm
     assert eval_scenario(load_run_config(path))[2] == "voronoi"
     path.write_text(path.read_text() + "    condition: 3+1+2\n")  # trains in the three, evaluated in the id's
     assert eval_scenario(load_run_config(path))[0] == make_config(3)
+
+
+def test_the_zoo_refuses_mixtures_its_single_arena_envs_cannot_run():
+    for env_kwargs in ({"condition": "3+1"}, {"evader": "voronoi+flee"}):
+        with pytest.raises(ConfigError, match=r"is a mixture, which needs one batched env \(sb3-maddpg train\)"):
+            validate_entry(
+                "PursuitEvasion-Encircle-C3-v0", {**BASE, "n_envs": 8, "env_kwargs": env_kwargs}, for_zoo=True
+            )
+    validate_entry("PursuitEvasion-Encircle-C3-v0", {**BASE, "n_envs": 8, "env_kwargs": {"condition": "3+1"}})

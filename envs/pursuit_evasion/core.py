@@ -7,6 +7,7 @@ this module and the pure-function modules it calls.
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
@@ -37,6 +38,7 @@ __all__ = [
     "make_simulator",
     "StepResult",
     "captured_mask",
+    "check_mixtures_pair_up",
     "sample_start",
     "simulate_step",
     "validate_start",
@@ -194,6 +196,12 @@ class PursuitEvasionSimulator:
         self.conditions = None if conditions is None else parse_conditions(list(conditions))
         self.evader_ctx = evader_context(config)
         if self.conditions is not None:
+            first = CONDITIONS[self.conditions[0]]
+            if (config.evader_speed, config.evader_max_turn_rate) != first:
+                raise ValueError(
+                    f"config's evader ({config.evader_speed} m/s, {config.evader_max_turn_rate:.4f} rad/s) is not "
+                    f"condition {self.conditions[0]}'s {first}, the first of the mixture {list(self.conditions)}"
+                )
             # Per-arena evader limits (arena b: condition b mod k); the evaders read them from the context.
             speed, turn = np.array(
                 [CONDITIONS[self.conditions[b % len(self.conditions)]] for b in range(self.n_arenas)]
@@ -291,6 +299,20 @@ class PursuitEvasionSimulator:
         }
 
 
+def check_mixtures_pair_up(evader: str | EvaderFn, conditions: Sequence[int]) -> None:
+    """Refuse an evader mixture and a mixture of conditions whose sizes share a factor: both give arena ``b`` their
+    member ``b mod k``, so with sizes 2 and 2 (or 2 and 4) some evader would never meet some condition."""
+    if not (isinstance(evader, str) and "+" in evader) or len(conditions) < 2:
+        return
+    n_evaders = len(evader.split("+"))
+    if math.gcd(n_evaders, len(conditions)) > 1:
+        mixture = "+".join(map(str, conditions))
+        raise ValueError(
+            f"evader {evader!r} ({n_evaders} evaders) and condition '{mixture}' ({len(conditions)} conditions) share "
+            "a factor: arena b runs both members b mod k, so some pairs never meet; use sizes without a common factor"
+        )
+
+
 def make_simulator(
     condition: int | str | Sequence[int] | None = 1,
     reward: str = "encircle",
@@ -309,6 +331,7 @@ def make_simulator(
     mixed = conditions is not None and len(conditions) > 1
     if conditions is not None:
         check_mixture_overrides(conditions, config_overrides)
+        check_mixtures_pair_up(evader, conditions)
     config = make_config(
         None if conditions is None else conditions[0],
         n_pursuers=n_pursuers,

@@ -202,7 +202,8 @@ class PursuitEvasionVecEnv(VecEnv):
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         """Attributes of the (shared) scenario: every arena has the same ``config``, spaces and
-        ``render_mode``; values stored with :meth:`set_attr` are per arena."""
+        ``render_mode`` (with a mixture of conditions ``config`` is the first condition's; each arena's evader
+        speed and turn rate are in ``simulator.evader_ctx``); values stored with :meth:`set_attr` are per arena."""
         result = []
         for i in self._indices(indices):
             if attr_name in self._attributes:

@@ -36,6 +36,7 @@ from pursuit_evasion.config import (
     make_config,
     parse_conditions,
 )
+from pursuit_evasion.core import check_mixtures_pair_up
 from pursuit_evasion.evaders import make_evader
 from pursuit_evasion.observations import OBSERVATION_KINDS, check_observation, observation_dim
 from pursuit_evasion.registration import SCENARIO_ENV_IDS, is_pursuit_evasion_id, registered_kwargs
@@ -384,6 +385,7 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
     fit = None
     if is_pursuit_evasion_id(env_id):  # the memory budget first: it names what is too big before torch allocates
         fit = _scenario_fit(env_id, entry, validate_env_kwargs(env_id, entry.get("env_kwargs"), where), where)
+        _check_mixtures_fit(entry, for_zoo, where)
     elif "env_kwargs" in entry and not isinstance(entry["env_kwargs"], dict | type(None)):
         raise ConfigError(f"{where}: env_kwargs must be a mapping, got {entry['env_kwargs']!r}")
     check_algorithm_arguments(entry, where, sizes=None if fit is None else fit[1:])
@@ -420,6 +422,41 @@ def _validate_replay_buffer_class(value: str | None, where: str) -> type:
     if not (isinstance(cls, type) and issubclass(cls, MultiAgentReplayBuffer)):
         raise ConfigError(f"{where}: replay_buffer_class must be MultiAgentReplayBuffer or a subclass, got {value!r}")
     return cls
+
+
+def _check_mixtures_fit(entry: Mapping[str, Any], for_zoo: bool, where: str) -> None:
+    """A mixture of evaders or conditions (arena ``b`` runs member ``b mod k``) needs one batched env of at least
+    ``k`` arenas: the zoo builds ``n_envs`` single-arena envs, each of which would run the first member only."""
+    env_kwargs = entry.get("env_kwargs") or {}
+    if not isinstance(env_kwargs, dict):
+        return
+    mixtures = {}
+    if isinstance(env_kwargs.get("evader"), str) and "+" in env_kwargs["evader"]:
+        mixtures["evader"] = env_kwargs["evader"]
+    if "condition" in env_kwargs:
+        try:
+            if len(parse_conditions(env_kwargs["condition"])) > 1:
+                mixtures["condition"] = env_kwargs["condition"]
+        except ValueError:
+            return  # validate_env_kwargs names it
+    if len(mixtures) == 2:
+        try:
+            check_mixtures_pair_up(mixtures["evader"], parse_conditions(mixtures["condition"]))
+        except ValueError as exc:
+            raise ConfigError(f"{where}: env_kwargs: {exc}") from None
+    for key, value in mixtures.items():
+        k = len(str(value).split("+")) if isinstance(value, str) else len(value)
+        if for_zoo:
+            raise ConfigError(
+                f"{where}: env_kwargs.{key}={value!r} is a mixture, which needs one batched env (sb3-maddpg train); "
+                "the zoo's single-arena envs would each run its first member only"
+            )
+        n_envs = entry.get("n_envs", 1)
+        if _is_int(n_envs) and n_envs < k:
+            raise ConfigError(
+                f"{where}: env_kwargs.{key}={value!r} mixes {k} and needs n_envs >= {k} (arena b runs member b mod "
+                f"{k}), got n_envs={n_envs}"
+            )
 
 
 def validate_file(path: str | Path, for_zoo: bool = False) -> dict[str, dict[str, Any]]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import math
+import numbers
 import pathlib
 from typing import Any, Literal
 
@@ -400,9 +401,8 @@ class MADDPGPolicy(BasePolicy):
             raise ValueError(f"critic_input must be one of {CRITIC_INPUTS}, got {critic_input!r}")
         if not isinstance(layer_norm, bool | str) or layer_norm not in LAYER_NORMS:
             raise ValueError(f"layer_norm must be one of {list(LAYER_NORMS)}, got {layer_norm!r}")
-        if isinstance(actor_output_scale, bool) or not (
-            isinstance(actor_output_scale, int | float) and math.isfinite(actor_output_scale) and actor_output_scale > 0
-        ):
+        scale_ok = isinstance(actor_output_scale, numbers.Real) and not isinstance(actor_output_scale, bool)
+        if not (scale_ok and math.isfinite(actor_output_scale) and actor_output_scale > 0):
             raise ValueError(f"actor_output_scale must be a finite number > 0, got {actor_output_scale!r}")
         self.net_arch = net_arch
         self.activation_fn = activation_fn
