@@ -90,7 +90,7 @@ def test_bad_config_fails_before_training(tmp_path, capsys):
     assert not (tmp_path / "run").exists()
     path.write_text(yaml.safe_dump({"PursuitEvasion-v0": {**TINY, "env_kwargs": {"condition": 7}}}))
     assert main(["train", str(path), "--dry-run"]) == 2
-    assert "must be one of [1, 2, 3], got 7" in capsys.readouterr().err
+    assert "env_kwargs.condition: unknown condition 7; expected one of [1, 2, 3]" in capsys.readouterr().err
     path.write_text(yaml.safe_dump({ENV_ID: {**TINY, "policy_kwargs": "dict(net_arch=[-3])"}}))
     assert main(["train", str(path), "--run-dir", str(tmp_path / "run")]) == 2  # refused by MADDPGPolicy itself
     assert "-3" in capsys.readouterr().err and not (tmp_path / "run").exists()
