@@ -4,7 +4,7 @@
 # (condition "3+1+2": arena b runs condition (3, 1, 2)[b mod 3], so 3 of the 8 arenas run condition 3, 3 run
 # condition 1 and 2 run condition 2), for the condition-1 target (100%). Evaluated in condition 3, as before.
 # 300k env steps instead of 225k: with 3 arenas in 8 on condition 3 the seeds start capturing later (seeds 0-2
-# first ran to 225k and were resumed to 300k, docs/experiments.md).
+# ran with 225k, seed 1 was then resumed to 300k; seeds 3 and up ran 300k; docs/experiments.md).
 #
 #   sb3-maddpg train zoo_configs/encircle_study/standard_obs_matd3_cond_shared.yml --seed 0 --eval-freq 37500 --eval-episodes 100
 PursuitEvasion-Encircle-C3-v0:
