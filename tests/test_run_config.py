@@ -155,6 +155,11 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
             {"n_envs": 2, "env_kwargs": {"condition": "3+1+2"}},
             r"condition='3\+1\+2' mixes 3 and needs n_envs >= 3 \(arena b runs member b mod 3\), got n_envs=2",
         ),
+        (
+            "PursuitEvasion-Encircle-C3-v0",
+            {"n_envs": 4, "env_kwargs": {"condition": "3+1", "evader": "voronoi+flee"}},
+            r"env_kwargs: evader 'voronoi\+flee' \(2 evaders\) and condition '3\+1' \(2 conditions\) share a factor",
+        ),
         ("PursuitEvasion-v0", {"env_kwargs": [1, 2]}, r"env_kwargs must be a mapping"),
         (
             "PursuitEvasion-v0",

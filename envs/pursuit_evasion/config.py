@@ -49,15 +49,6 @@ def parse_conditions(condition: Any) -> tuple[int, ...]:
     return tuple(int(c) for c in parts)
 
 
-def check_mixture_overrides(conditions: tuple[int, ...], overrides: Any) -> None:
-    """Refuse scenario overrides that a mixture of conditions would silently replace (each arena's evader speed
-    and turn rate come from its condition)."""
-    fixed = sorted({"evader_speed", "evader_max_turn_rate"} & set(overrides))
-    if len(conditions) > 1 and fixed:
-        mixture = "+".join(map(str, conditions))
-        raise ValueError(f"the mixture of conditions '{mixture}' sets the evader's speed and turn rate; drop {fixed}")
-
-
 @dataclass(frozen=True)
 class ArenaConfig:
     """All constants of one pursuit-evasion scenario.

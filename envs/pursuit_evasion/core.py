@@ -19,7 +19,6 @@ from pursuit_evasion.config import (
     CONDITIONS,
     REWARD_KINDS,
     ArenaConfig,
-    check_mixture_overrides,
     make_config,
     parse_conditions,
 )
@@ -38,7 +37,7 @@ __all__ = [
     "make_simulator",
     "StepResult",
     "captured_mask",
-    "check_mixtures_pair_up",
+    "check_mixtures",
     "sample_start",
     "simulate_step",
     "validate_start",
@@ -299,14 +298,19 @@ class PursuitEvasionSimulator:
         }
 
 
-def check_mixtures_pair_up(evader: str | EvaderFn, conditions: Sequence[int]) -> None:
-    """Refuse an evader mixture and a mixture of conditions whose sizes share a factor: both give arena ``b`` their
-    member ``b mod k``, so with sizes 2 and 2 (or 2 and 4) some evader would never meet some condition."""
-    if not (isinstance(evader, str) and "+" in evader) or len(conditions) < 2:
+def check_mixtures(conditions: Sequence[int], evader: str | EvaderFn, overrides: Mapping[str, Any]) -> None:
+    """Refuse what a mixture of conditions (arena ``b`` runs condition ``b mod k``) cannot honour: an override of
+    the evader speed or turn rate (each arena's comes from its condition), or an evader mixture whose size shares a
+    factor with it (both give arena ``b`` their member ``b mod k``, so with sizes 2 and 2 some evader would never
+    meet some condition). The one check behind :func:`make_simulator` and the YAML validation."""
+    if len(conditions) < 2:
         return
-    n_evaders = len(evader.split("+"))
+    mixture = "+".join(map(str, conditions))
+    fixed = sorted({"evader_speed", "evader_max_turn_rate"} & set(overrides))
+    if fixed:
+        raise ValueError(f"the mixture of conditions '{mixture}' sets the evader's speed and turn rate; drop {fixed}")
+    n_evaders = len(evader.split("+")) if isinstance(evader, str) else 1
     if math.gcd(n_evaders, len(conditions)) > 1:
-        mixture = "+".join(map(str, conditions))
         raise ValueError(
             f"evader {evader!r} ({n_evaders} evaders) and condition '{mixture}' ({len(conditions)} conditions) share "
             "a factor: arena b runs both members b mod k, so some pairs never meet; use sizes without a common factor"
@@ -330,8 +334,7 @@ def make_simulator(
     conditions = None if condition is None else parse_conditions(condition)
     mixed = conditions is not None and len(conditions) > 1
     if conditions is not None:
-        check_mixture_overrides(conditions, config_overrides)
-        check_mixtures_pair_up(evader, conditions)
+        check_mixtures(conditions, evader, config_overrides)
     config = make_config(
         None if conditions is None else conditions[0],
         n_pursuers=n_pursuers,

@@ -57,10 +57,9 @@ class EvaderContext:
         """The context of some arenas of the batch (``rows``: a boolean mask or indices), for an evader that runs
         on part of a batch; per-arena speeds and turn rates are sliced, numbers kept."""
 
-        def part(value: float | np.ndarray) -> float | np.ndarray:
-            return value[rows] if isinstance(value, np.ndarray) else value
-
-        return replace(self, speed=part(self.speed), max_turn_rate=part(self.max_turn_rate))
+        if not isinstance(self.speed, np.ndarray):  # one condition: nothing per arena (the usual case, every step)
+            return self
+        return replace(self, speed=self.speed[rows], max_turn_rate=np.asarray(self.max_turn_rate)[rows])
 
 
 EvaderFn = Callable[[np.ndarray, np.ndarray, EvaderContext], np.ndarray]

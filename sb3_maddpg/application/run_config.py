@@ -32,11 +32,10 @@ from stable_baselines3.common.utils import ConstantSchedule
 from pursuit_evasion.config import (
     REWARD_KINDS,
     ArenaConfig,
-    check_mixture_overrides,
     make_config,
     parse_conditions,
 )
-from pursuit_evasion.core import check_mixtures_pair_up
+from pursuit_evasion.core import check_mixtures
 from pursuit_evasion.evaders import make_evader
 from pursuit_evasion.observations import OBSERVATION_KINDS, check_observation, observation_dim
 from pursuit_evasion.registration import SCENARIO_ENV_IDS, is_pursuit_evasion_id, registered_kwargs
@@ -228,10 +227,6 @@ def validate_env_kwargs(env_id: str, env_kwargs: Any, where: str) -> ArenaConfig
                 f"{fixed[key]!r}); use that scenario's id ({sorted(SCENARIO_ENV_IDS)}) or PursuitEvasion-v0"
                 + (" (a mixture of conditions starts with the id's)" if key == "condition" else "")
             )
-    try:
-        check_mixture_overrides(conditions, merged)
-    except ValueError as exc:
-        raise ConfigError(f"{where}: env_kwargs: {exc}") from None
     condition = conditions[0]
     reward = merged.pop("reward", "encircle")
     if reward not in REWARD_KINDS:
@@ -246,6 +241,10 @@ def validate_env_kwargs(env_id: str, env_kwargs: Any, where: str) -> ArenaConfig
         make_evader(evader)
     except ValueError as exc:
         raise ConfigError(f"{where}: env_kwargs.evader: {exc}") from None
+    try:
+        check_mixtures(conditions, evader, merged)
+    except ValueError as exc:
+        raise ConfigError(f"{where}: env_kwargs: {exc}") from None
     render_mode = merged.pop("render_mode", None)
     if render_mode not in RENDER_MODES:
         raise ConfigError(f"{where}: env_kwargs.render_mode must be one of {list(RENDER_MODES)}, got {render_mode!r}")
@@ -426,26 +425,18 @@ def _validate_replay_buffer_class(value: str | None, where: str) -> type:
 
 def _check_mixtures_fit(entry: Mapping[str, Any], for_zoo: bool, where: str) -> None:
     """A mixture of evaders or conditions (arena ``b`` runs member ``b mod k``) needs one batched env of at least
-    ``k`` arenas: the zoo builds ``n_envs`` single-arena envs, each of which would run the first member only."""
+    ``k`` arenas: the zoo builds ``n_envs`` single-arena envs, each of which would run the first member only.
+    Runs after :func:`validate_env_kwargs`, so the values parse."""
     env_kwargs = entry.get("env_kwargs") or {}
-    if not isinstance(env_kwargs, dict):
-        return
-    mixtures = {}
-    if isinstance(env_kwargs.get("evader"), str) and "+" in env_kwargs["evader"]:
-        mixtures["evader"] = env_kwargs["evader"]
-    if "condition" in env_kwargs:
-        try:
-            if len(parse_conditions(env_kwargs["condition"])) > 1:
-                mixtures["condition"] = env_kwargs["condition"]
-        except ValueError:
-            return  # validate_env_kwargs names it
-    if len(mixtures) == 2:
-        try:
-            check_mixtures_pair_up(mixtures["evader"], parse_conditions(mixtures["condition"]))
-        except ValueError as exc:
-            raise ConfigError(f"{where}: env_kwargs: {exc}") from None
-    for key, value in mixtures.items():
-        k = len(str(value).split("+")) if isinstance(value, str) else len(value)
+    evader = env_kwargs.get("evader", "voronoi")
+    sizes = {
+        "evader": len(evader.split("+")) if isinstance(evader, str) else 1,
+        "condition": len(parse_conditions(env_kwargs.get("condition", 1))),
+    }
+    for key, k in sizes.items():
+        if k < 2:
+            continue
+        value = env_kwargs[key]
         if for_zoo:
             raise ConfigError(
                 f"{where}: env_kwargs.{key}={value!r} is a mixture, which needs one batched env (sb3-maddpg train); "
