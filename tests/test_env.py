@@ -243,7 +243,13 @@ def test_parse_conditions_accepts_one_or_a_mixture_and_names_a_bad_value():
     assert parse_conditions(3) == (3,)
     assert parse_conditions("3+1+2") == (3, 1, 2)
     assert parse_conditions([2, 3]) == (2, 3)
-    for bad in (4, "3+4", "3+3", [], True, "fast"):
+    assert parse_conditions("3+1+1") == (3, 1, 1)  # a repeat weights a condition
+    from pursuit_evasion.config import CONDITIONS
+    from pursuit_evasion.core import make_simulator
+
+    speeds = make_simulator("3+1+1", evader="voronoi+flee", n_arenas=8).evader_ctx.speed
+    assert list(speeds) == [CONDITIONS[c][0] for c in (3, 1, 1, 3, 1, 1, 3, 1)]  # 3 arenas of 8 on condition 3
+    for bad in (4, "3+4", "3+3", [1, 1, 1], [], True, "fast"):
         with pytest.raises(ValueError, match=r"unknown condition .*expected one of \[1, 2, 3\]"):
             parse_conditions(bad)
 

@@ -300,15 +300,18 @@ def test_postgresql_study_two_workers_a_killed_one_and_the_best_config_retrained
     fork = multiprocessing.get_context("fork")
     study, common = "pg-tiny", ["--storage", postgres_url, "--study-name", "pg-tiny", "--heartbeat-interval", "1"]
 
-    def start(name: str, n_trials: int):
-        process = fork.Process(target=_zoo_worker, args=(_worker_args(tmp_path, n_trials, *common), tmp_path / name))
+    def start(name: str, n_trials: int, *extra: str):
+        args = _worker_args(tmp_path, n_trials, *common, *extra)
+        process = fork.Process(target=_zoo_worker, args=(args, tmp_path / name))
         process.start()
         return process
 
     def logs() -> str:
         return "".join(f"--- {p.name}\n{p.read_text()[-3000:]}" for p in sorted(tmp_path.glob("worker-*")))
 
-    first, doomed = start("worker-a", 2), start("worker-b", 2)
+    # the doomed worker's trials train for minutes, not the others' half second, so that it is killed inside its
+    # first trial: with short trials it could finish one before the kill, which then is not the trial that fails
+    first, doomed = start("worker-a", 2), start("worker-b", 2, "--n-timesteps", "1000000")
     worker_of = lambda process: f"{socket.gethostname()}:{process.pid}"  # noqa: E731  (the objective's user attr)
     deadline = time.monotonic() + 120
     while not any(t.user_attrs.get("worker") == worker_of(doomed) for t in _trials(postgres_url, study)):

@@ -25,10 +25,10 @@ def parse_conditions(condition: Any) -> tuple[int, ...]:
     """The conditions of a ``condition`` argument: one of :data:`CONDITIONS` (``3``), or a mixture given as
     ``"3+1+2"`` or ``[3, 1, 2]`` in which arena ``b`` of a batch runs the ``b mod k``-th condition (its evader
     speed and turn rate), as an evader mixture does; the first condition is the scenario's own (its
-    :class:`ArenaConfig`, the one a run is evaluated in).
+    :class:`ArenaConfig`, the one a run is evaluated in). A repeated condition weights it: ``"3+1+1"`` runs
+    condition 1 in two arenas of every three.
 
-    :raises ValueError: naming the value, if it is not a condition, a mixture of two or more, or if a
-        mixture repeats a condition.
+    :raises ValueError: naming the value, if it is not a condition or a mixture of at least two different ones.
     """
     if isinstance(condition, str):
         parts: list[Any] = condition.split("+")
@@ -41,10 +41,10 @@ def parse_conditions(condition: Any) -> tuple[int, ...]:
     else:
         parts = [condition]
     bad = [c for c in parts if isinstance(c, bool) or c not in CONDITIONS]
-    if bad or (len(parts) > 1 and len(set(parts)) != len(parts)) or not parts:
+    if bad or (len(parts) > 1 and len(set(parts)) == 1) or not parts:
         raise ValueError(
-            f"unknown condition {condition!r}; expected one of {sorted(CONDITIONS)} or a mixture of distinct "
-            "ones such as '3+1+2'"
+            f"unknown condition {condition!r}; expected one of {sorted(CONDITIONS)} or a mixture of at least two "
+            "different ones such as '3+1+2' (a repeated one weights it: '3+1+1')"
         )
     return tuple(int(c) for c in parts)
 
