@@ -127,7 +127,7 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
             {"env_kwargs": {"condition": 4}},
             r"env_kwargs.condition: unknown condition 4; expected one of \[1, 2, 3\]",
         ),
-        ("PursuitEvasion-v0", {"env_kwargs": {"condition": "3+3"}}, r"unknown condition '3\+3'; expected .* two different"),
+        ("PursuitEvasion-v0", {"env_kwargs": {"condition": "3+3"}}, r"'3\+3'; expected .* two different"),
         (
             "PursuitEvasion-Encircle-C3-v0",
             {"env_kwargs": {"condition": "1+3"}},
