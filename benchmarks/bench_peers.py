@@ -148,10 +148,11 @@ def make_parallel_env() -> PursuitEvasionParallelEnv:
 
 
 def train_sb3_maddpg(
-    n_envs: int, seed: int, steps: int, settings: Settings, update_reps: int, actor_output_scale: float = 1.0
+    n_envs: int, seed: int, steps: int, settings: Settings, update_reps: int, **policy_options: Any
 ) -> tuple:
     """sb3-maddpg's MADDPG on ``PursuitEvasionVecEnv`` (``n_envs`` arenas, ``gradient_steps=n_envs``);
-    ``actor_output_scale`` is the policy option of that name (the ``sb3-maddpg-vanish`` ablation runs 0.1).
+    ``policy_options`` are added to its ``policy_kwargs`` (the ablations: ``actor_output_scale=0.1`` for
+    ``sb3-maddpg-vanish``, ``ortho_init=True`` for ``sb3-maddpg-ortho``).
 
     :return: ``(policy, timed_steps, seconds, updates_per_s)``: the trained actors as a ``PursuerPolicy``, the env
         steps timed (after ``learning_starts``), their wall seconds, and updates/s of ``model.train`` alone.
@@ -180,7 +181,7 @@ def train_sb3_maddpg(
         policy_kwargs={
             "net_arch": {"pi": list(settings.actor_layers), "qf": list(settings.critic_layers)},
             "critic_action_layer": 1,
-            "actor_output_scale": actor_output_scale,
+            **policy_options,
         },
         torch_threads=1,
         seed=seed,
@@ -658,9 +659,10 @@ IMPLEMENTATIONS: dict[str, tuple[str | None, Callable[..., tuple]]] = {
     "BenchMARL": ("benchmarl", train_benchmarl),
     # ablations of the differences against a peer, run only when named in --only
     "sb3-maddpg-vanish": (None, functools.partial(train_sb3_maddpg, actor_output_scale=0.1)),
+    "sb3-maddpg-ortho": (None, functools.partial(train_sb3_maddpg, ortho_init=True)),
 }
 #: Implementations that run only when ``--only`` names them.
-ABLATIONS = {"sb3-maddpg-vanish"}
+ABLATIONS = {"sb3-maddpg-vanish", "sb3-maddpg-ortho"}
 
 #: Peers that cannot be installed beside constraints.txt's pins (pip's resolver), so each runs in a venv of its own
 #: that pins its versions in the file named (with the project installed there too; docs/benchmarks.md has the

@@ -608,3 +608,25 @@ def test_actor_output_scale_shrinks_only_the_initial_output_layer_and_survives_s
     for bad in (0, -1.0, float("nan"), True, "small"):
         with pytest.raises(ValueError, match=r"actor_output_scale must be a finite number > 0, got"):
             tiny_model(env, policy_kwargs={**TINY, "actor_output_scale": bad})
+
+
+def test_ortho_init_draws_orthogonal_layers_with_zero_biases_and_survives_save_load(tmp_path: Path) -> None:
+    env = nav_env(n_agents=3)
+    model = tiny_model(env, seed=0, policy_kwargs={**TINY, "critic_action_layer": 1, "ortho_init": True})
+    plain = tiny_model(env, seed=0, policy_kwargs={**TINY, "critic_action_layer": 1})
+    for layer in [*model.policy.actor.layers, *model.policy.critic.layers]:
+        for member in range(layer.n_members):
+            # the nn.Linear this member equals, extra (action) input included: [out, in + extra]
+            parts = [layer.weight[member]] + ([] if layer.extra_weight is None else [layer.extra_weight[member]])
+            linear = th.cat(parts, 0).T
+            small = min(linear.shape)
+            gram = linear @ linear.T if linear.shape[0] == small else linear.T @ linear
+            th.testing.assert_close(gram, 2.0 * th.eye(small), atol=1e-4, rtol=0)  # orthogonal rows/columns, gain^2
+        assert not layer.bias.any()
+    assert any(layer.extra_weight is not None for layer in model.policy.critic.layers)  # the action input was drawn
+    assert plain.policy.actor.layers[0].bias.any()  # the default keeps nn.Linear's draw
+    th.testing.assert_close(model.policy.critic_target.layers[0].weight, model.policy.critic.layers[0].weight)
+    model.save(tmp_path / "o.zip")
+    assert load_policy(tmp_path / "o.zip").ortho_init is True
+    with pytest.raises(ValueError, match=r"ortho_init must be True or False, got 1"):
+        tiny_model(env, policy_kwargs={**TINY, "ortho_init": 1})

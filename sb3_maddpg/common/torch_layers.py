@@ -84,6 +84,19 @@ class BatchedLinear(nn.Module):
             if self.extra_weight is not None:
                 self.extra_weight.uniform_(-bound, bound)
 
+    def orthogonal_(self, gain: float) -> None:
+        """Redraw every member as an orthogonal matrix times ``gain`` with zero bias (``nn.init.orthogonal_`` on the
+        ``nn.Linear`` this member equals, extra input included), the initialisation of PPO implementations and of
+        AgileRL's networks (gain ``sqrt(2)`` for ReLU layers)."""
+        with th.no_grad():
+            for member in range(self.n_members):
+                linear_weight = th.empty(self.out_features, self.in_features + self.extra_features)
+                nn.init.orthogonal_(linear_weight, gain)
+                self.weight[member] = linear_weight[:, : self.in_features].T
+                if self.extra_weight is not None:
+                    self.extra_weight[member] = linear_weight[:, self.in_features :].T
+            self.bias.zero_()
+
     def forward(self, x: th.Tensor, extra: th.Tensor | None = None, members: slice | None = None) -> th.Tensor:
         """Apply the layers: ``x @ weight + extra @ extra_weight + bias`` per member.
 

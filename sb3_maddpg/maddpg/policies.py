@@ -69,6 +69,8 @@ class MultiAgentActor(nn.Module):
     :param layer_norm: a LayerNorm after every hidden layer, before its activation.
     :param output_scale: factor on the output layer's initial weights and biases (1: ``nn.Linear``'s draw; 0.1:
         near-zero initial actions, as AgileRL's ``output_vanish``).
+    :param ortho_init: draw every layer orthogonally with gain ``sqrt(2)`` and zero biases (before
+        ``output_scale``) instead of ``nn.Linear``'s uniform draw.
     """
 
     def __init__(
@@ -82,6 +84,7 @@ class MultiAgentActor(nn.Module):
         append_agent_id: bool = True,
         layer_norm: bool = False,
         output_scale: float = 1.0,
+        ortho_init: bool = False,
     ) -> None:
         super().__init__()
         self.n_agents = n_agents
@@ -94,6 +97,9 @@ class MultiAgentActor(nn.Module):
         self.id_dim = n_agents if (share_parameters and append_agent_id) else 0
         dims = [obs_dim + self.id_dim, *self.net_arch, act_dim]
         self.layers = nn.ModuleList(BatchedLinear(self.n_members, dims[k], dims[k + 1]) for k in range(len(dims) - 1))
+        if ortho_init:
+            for layer in self.layers:
+                layer.orthogonal_(math.sqrt(2.0))
         with th.no_grad():
             self.layers[-1].weight.mul_(output_scale)
             self.layers[-1].bias.mul_(output_scale)
@@ -188,6 +194,8 @@ class MultiAgentCritic(nn.Module):
     :param append_agent_id: with ``share_parameters``, append a one-hot agent index to the input.
     :param local: independent critics on the agent's own observation and action only.
     :param layer_norm: a LayerNorm after every hidden layer, before its activation.
+    :param ortho_init: draw every layer orthogonally with gain ``sqrt(2)`` and zero biases instead of
+        ``nn.Linear``'s uniform draw.
     """
 
     def __init__(
@@ -203,6 +211,7 @@ class MultiAgentCritic(nn.Module):
         append_agent_id: bool = True,
         local: bool = False,
         layer_norm: bool = False,
+        ortho_init: bool = False,
     ) -> None:
         super().__init__()
         if not isinstance(n_critics, int) or n_critics < 1:
@@ -231,6 +240,9 @@ class MultiAgentCritic(nn.Module):
             BatchedLinear(self.n_members, dims[k], dims[k + 1], self.act_in if k == action_layer else 0)
             for k in range(len(dims) - 1)
         )
+        if ortho_init:
+            for layer in self.layers:
+                layer.orthogonal_(math.sqrt(2.0))
         self.norms = _layer_norms(self.n_members, self.net_arch, layer_norm)
         self.activation = activation_fn()
         roll = (th.arange(n_agents)[:, None] + th.arange(n_agents)[None, :]) % n_agents
@@ -347,6 +359,8 @@ class MADDPGPolicy(BasePolicy):
         the critics, ``"critic"`` or ``"actor"`` in those only, ``False`` (default) in none.
     :param actor_output_scale: Factor (> 0) on the actors' output-layer initial weights and biases: 1 (default)
         keeps ``nn.Linear``'s draw, 0.1 starts from near-zero actions as AgileRL's actors do (``output_vanish``).
+    :param ortho_init: Draw every actor and critic layer orthogonally with gain ``sqrt(2)`` and zero biases, as
+        AgileRL's networks are drawn, instead of ``nn.Linear``'s uniform draw (``False``, default).
     :param optimizer_class: The optimizer to use, ``th.optim.Adam`` by default.
     :param optimizer_kwargs: Additional keyword arguments, excluding the learning rate, to pass to the
         optimizer. Default for Adam/AdamW: ``{"fused": True}`` (one fused kernel per step on CPU and CUDA).
@@ -373,6 +387,7 @@ class MADDPGPolicy(BasePolicy):
         critic_input: Literal["joint", "local"] = "joint",
         layer_norm: bool | Literal["actor", "critic"] = False,
         actor_output_scale: float = 1.0,
+        ortho_init: bool = False,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = False,
@@ -404,6 +419,8 @@ class MADDPGPolicy(BasePolicy):
         scale_ok = isinstance(actor_output_scale, numbers.Real) and not isinstance(actor_output_scale, bool)
         if not (scale_ok and math.isfinite(actor_output_scale) and actor_output_scale > 0):
             raise ValueError(f"actor_output_scale must be a finite number > 0, got {actor_output_scale!r}")
+        if not isinstance(ortho_init, bool):
+            raise ValueError(f"ortho_init must be True or False, got {ortho_init!r}")
         self.net_arch = net_arch
         self.activation_fn = activation_fn
         self.critic_action_layer = critic_action_layer
@@ -414,6 +431,7 @@ class MADDPGPolicy(BasePolicy):
         self.critic_input = critic_input
         self.layer_norm = layer_norm
         self.actor_output_scale = float(actor_output_scale)
+        self.ortho_init = ortho_init
         self._build(lr_schedule)
 
     def make_actor(self) -> MultiAgentActor:
@@ -428,6 +446,7 @@ class MADDPGPolicy(BasePolicy):
             append_agent_id=self.append_agent_id,
             layer_norm=LAYER_NORMS[self.layer_norm][0],
             output_scale=self.actor_output_scale,
+            ortho_init=self.ortho_init,
         )
 
     def make_critic(self) -> MultiAgentCritic:
@@ -444,6 +463,7 @@ class MADDPGPolicy(BasePolicy):
             append_agent_id=self.append_agent_id,
             local=self.critic_input == "local",
             layer_norm=LAYER_NORMS[self.layer_norm][1],
+            ortho_init=self.ortho_init,
         )
 
     def _build(self, lr_schedule: Schedule) -> None:
@@ -485,6 +505,7 @@ class MADDPGPolicy(BasePolicy):
                 critic_input=self.critic_input,
                 layer_norm=self.layer_norm,
                 actor_output_scale=self.actor_output_scale,
+                ortho_init=self.ortho_init,
                 lr_schedule=self._dummy_schedule,  # dummy lr schedule, not needed for loading policy alone
                 optimizer_class=self.optimizer_class,
                 optimizer_kwargs=self.optimizer_kwargs,
