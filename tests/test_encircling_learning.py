@@ -1,5 +1,5 @@
-"""The encircling solution learns: the shipped agent's configuration, trained briefly, captures the full-strength
-condition-3 evader far more often than an untrained policy (slow: ~5 CPU minutes)."""
+"""The encircling solution learns: a shipped agent's configuration, trained from scratch, captures the
+full-strength condition-3 evader far more often than an untrained policy (slow)."""
 
 from __future__ import annotations
 
@@ -10,18 +10,34 @@ import pytest
 
 from sb3_maddpg.cli import main
 
-CONFIG = Path(__file__).resolve().parents[1] / "trained_agents" / "encircle-c3" / "train_config.yml"
+AGENTS = Path(__file__).resolve().parents[1] / "trained_agents"
+
+
+def _eval_capture_rates(config: Path, run_dir: Path, n_timesteps: int) -> list[float]:
+    """Train ``config`` with seed 0 for ``n_timesteps`` env steps, evaluating every 37.5k steps on 100
+    condition-3 episodes (full-strength Voronoi evader, deterministic actions); the evaluations' capture rates."""
+    args = ["train", str(config), "--seed", "0", "--n-timesteps", str(n_timesteps), "--run-dir", str(run_dir)]
+    assert main([*args, "--eval-freq", "37500", "--eval-episodes", "100", "--no-progress-bar"]) == 0
+    with open(run_dir / "summary.csv", newline="") as file:
+        return [float(row["eval_capture_rate"]) for row in csv.DictReader(file) if row["eval_capture_rate"]]
 
 
 @pytest.mark.slow
-def test_the_encircling_configuration_learns_to_capture_in_condition_3(tmp_path):
-    """Incircle reward, standard observation, MATD3 options (trained_agents/encircle-c3), seed 0, 37.5k env steps
-    (6,876 updates): the periodic evaluation (100 condition-3 episodes, full-strength Voronoi evader, deterministic
-    actions) must capture in >= 30% of the episodes. Measured 50% (docs/experiments.md, standard_obs_matd3-s0);
-    untrained policies capture in 0-6% (the study's runs that did not learn)."""
-    run_dir = tmp_path / "run"
-    args = ["train", str(CONFIG), "--seed", "0", "--n-timesteps", "37504", "--run-dir", str(run_dir)]
-    assert main([*args, "--eval-freq", "37500", "--eval-episodes", "100", "--no-progress-bar"]) == 0
-    with open(run_dir / "summary.csv", newline="") as file:
-        rates = [float(row["eval_capture_rate"]) for row in csv.DictReader(file)]
+def test_the_standard_observation_configuration_learns_to_capture_in_condition_3(tmp_path):
+    """Incircle reward, standard observation, MATD3 options (trained_agents/encircle-c3-standard), 37.5k env steps
+    (6,876 updates, ~5 CPU minutes): the evaluation must capture in >= 30% of the episodes. Measured 50%
+    (docs/experiments.md, standard_obs_matd3-s0); untrained policies capture in 0-6% (the study's runs that did
+    not learn)."""
+    rates = _eval_capture_rates(AGENTS / "encircle-c3-standard" / "train_config.yml", tmp_path / "run", 37504)
     assert len(rates) == 1 and rates[0] >= 0.30, f"capture rate {rates} after 37.5k env steps"
+
+
+@pytest.mark.slow
+def test_the_shipped_encircling_configuration_learns_to_capture_in_condition_3(tmp_path):
+    """The shipped encircling agent's configuration (trained_agents/encircle-c3: one shared actor, N-independent,
+    trained across conditions 3+1+1 against the voronoi+flee mixture), its full 300k env steps (72,500 updates;
+    25-50 CPU minutes): the best of its eight evaluations must capture in >= 50% of the episodes. Measured: every
+    seed of this configuration and of its 3+1+2 predecessor reached 75-100% within 300k (docs/experiments.md);
+    untrained policies capture in 0-6%."""
+    rates = _eval_capture_rates(AGENTS / "encircle-c3" / "train_config.yml", tmp_path / "run", 300000)
+    assert len(rates) == 8 and max(rates) >= 0.50, f"capture rates {rates} in 300k env steps"

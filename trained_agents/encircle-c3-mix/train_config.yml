@@ -1,5 +1,5 @@
 # Encircling study (docs/experiments.md), run "standard_obs-matd3-mix": the "standard_obs-matd3" run
-# (standard_obs_matd3.yml: 3 of 3 seeds reached 83-94% in condition 3; its seed 0 is trained_agents/encircle-c3,
+# (standard_obs_matd3.yml: 3 of 3 seeds reached 83-94% in condition 3; its seed 0 is trained_agents/encircle-c3-standard,
 # which captures 19% against the `flee` evader it never met) with one change, half the training arenas run `flee`
 # (evader "voronoi+flee": arena b runs evader b mod 2). The periodic evaluations still run the Voronoi evader alone.
 #

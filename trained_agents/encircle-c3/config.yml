@@ -4,6 +4,8 @@ PursuitEvasion-Encircle-C3-v0:
   buffer_size: 300000
   critic_learning_rate: 0.0003
   env_kwargs:
+    condition: 3+1+1
+    evader: voronoi+flee
     evader_training_scale: 0.5
     max_steps: 2500
     observation: standard
@@ -17,7 +19,7 @@ PursuitEvasion-Encircle-C3-v0:
   policy: MlpPolicy
   policy_delay: 2
   policy_kwargs: dict(net_arch=dict(pi=[64, 64], qf=[256, 128]), critic_action_layer=1,
-    n_critics=2)
+    n_critics=2, share_actor=True, append_agent_id=False)
   target_noise_clip: 0.5
   target_policy_noise: 0.2
   target_update_interval: 1
