@@ -293,8 +293,12 @@ def test_mixture_of_conditions_refuses_evader_overrides_and_single_arena_runs_th
 
     with pytest.raises(ValueError, match=r"'3\+1' sets the evader's speed and turn rate; drop \['evader_speed'\]"):
         make_simulator("3+1", evader_speed=5.0)
-    with pytest.raises(ValueError, match=r"\(2 evaders\) and condition '3\+1' \(2 conditions\) share a factor"):
+    never = (
+        r"\(2 evaders\) and condition '3\+1' \(2 entries\) never run voronoi with condition 1, flee with condition 3"
+    )
+    with pytest.raises(ValueError, match=never):
         make_simulator("3+1", evader="voronoi+flee", n_arenas=4)
+    make_simulator("3+3+1+1", evader="voronoi+flee", n_arenas=4)  # sizes share a factor, yet every pair meets
     with pytest.raises(ValueError, match=r"is not condition 3's"):
         from pursuit_evasion.config import make_config
         from pursuit_evasion.core import PursuitEvasionSimulator

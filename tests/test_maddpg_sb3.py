@@ -625,7 +625,17 @@ def test_ortho_init_draws_orthogonal_layers_with_zero_biases_and_survives_save_l
         assert not layer.bias.any()
     assert any(layer.extra_weight is not None for layer in model.policy.critic.layers)  # the action input was drawn
     assert plain.policy.actor.layers[0].bias.any()  # the default keeps nn.Linear's draw
-    th.testing.assert_close(model.policy.critic_target.layers[0].weight, model.policy.critic.layers[0].weight)
+    for online, target in (
+        (model.policy.actor, model.policy.actor_target),
+        (model.policy.critic, model.policy.critic_target),
+    ):
+        for key, value in online.state_dict().items():
+            th.testing.assert_close(target.state_dict()[key], value)
+    # with actor_output_scale the orthogonal draw comes first, then the scaling: Gram = (0.1 * sqrt(2))^2 I
+    both = tiny_model(env, seed=0, policy_kwargs={**TINY, "ortho_init": True, "actor_output_scale": 0.1})
+    last = both.policy.actor.layers[-1]
+    linear = last.weight[0].T
+    th.testing.assert_close(linear @ linear.T, 0.02 * th.eye(linear.shape[0]), atol=1e-5, rtol=0)
     model.save(tmp_path / "o.zip")
     assert load_policy(tmp_path / "o.zip").ortho_init is True
     with pytest.raises(ValueError, match=r"ortho_init must be True or False, got 1"):

@@ -158,7 +158,7 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
         (
             "PursuitEvasion-Encircle-C3-v0",
             {"n_envs": 4, "env_kwargs": {"condition": "3+1", "evader": "voronoi+flee"}},
-            r"env_kwargs: evader 'voronoi\+flee' \(2 evaders\) and condition '3\+1' \(2 conditions\) share a factor",
+            r"env_kwargs: evader 'voronoi\+flee' \(2 evaders\) and condition '3\+1' \(2 entries\) never run voronoi",
         ),
         ("PursuitEvasion-v0", {"env_kwargs": [1, 2]}, r"env_kwargs must be a mapping"),
         (

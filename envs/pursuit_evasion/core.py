@@ -309,11 +309,16 @@ def check_mixtures(conditions: Sequence[int], evader: str | EvaderFn, overrides:
     fixed = sorted({"evader_speed", "evader_max_turn_rate"} & set(overrides))
     if fixed:
         raise ValueError(f"the mixture of conditions '{mixture}' sets the evader's speed and turn rate; drop {fixed}")
-    n_evaders = len(evader.split("+")) if isinstance(evader, str) else 1
-    if math.gcd(n_evaders, len(conditions)) > 1:
+    evaders = evader.split("+") if isinstance(evader, str) else [evader]
+    n_evaders, k = len(evaders), len(conditions)
+    # arena b runs evader b mod n_evaders and condition entry b mod k: the pairs that occur in one full cycle
+    met = {(b % n_evaders, conditions[b % k]) for b in range(math.lcm(n_evaders, k))}
+    never = [(evaders[e], c) for e in range(n_evaders) for c in dict.fromkeys(conditions) if (e, c) not in met]
+    if never:
+        pairs = ", ".join(f"{name} with condition {c}" for name, c in never)
         raise ValueError(
-            f"evader {evader!r} ({n_evaders} evaders) and condition '{mixture}' ({len(conditions)} conditions) share "
-            "a factor: arena b runs both members b mod k, so some pairs never meet; use sizes without a common factor"
+            f"evader {evader!r} ({n_evaders} evaders) and condition '{mixture}' ({k} entries) never run {pairs}: "
+            f"arena b runs evader b mod {n_evaders} and condition entry b mod {k}; use sizes without a common factor"
         )
 
 
