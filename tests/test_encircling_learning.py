@@ -37,7 +37,7 @@ def test_the_shipped_encircling_configuration_learns_to_capture_in_condition_3(t
     """The shipped encircling agent's configuration (trained_agents/encircle-c3: one shared actor, N-independent,
     trained across conditions 3+1+1 against the voronoi+flee mixture), its full 300k env steps (72,500 updates;
     25-50 CPU minutes): the best of its eight evaluations must capture in >= 50% of the episodes. Measured: every
-    seed of this configuration and of its 3+1+2 predecessor reached 75-100% within 300k (docs/experiments.md);
-    untrained policies capture in 0-6%."""
+    seed of this configuration (4) and of its 3+1+2 predecessor (6) reached 75-100% within 300k, seed 0 100% at
+    262.5k (docs/experiments.md; the latest, seed 3 here, only at 300k); untrained policies capture in 0-6%."""
     rates = _eval_capture_rates(AGENTS / "encircle-c3" / "train_config.yml", tmp_path / "run", 300000)
     assert len(rates) == 8 and max(rates) >= 0.50, f"capture rates {rates} in 300k env steps"
