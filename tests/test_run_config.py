@@ -127,7 +127,11 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
             {"env_kwargs": {"condition": 4}},
             r"env_kwargs.condition: unknown condition 4; expected one of \[1, 2, 3\]",
         ),
-        ("PursuitEvasion-v0", {"env_kwargs": {"condition": "3+3"}}, r"'3\+3'; expected .* two different"),
+        (
+            "PursuitEvasion-v0",
+            {"env_kwargs": {"condition": "3+3"}},
+            r"unknown condition '3\+3'; expected .* two different",
+        ),
         (
             "PursuitEvasion-Encircle-C3-v0",
             {"env_kwargs": {"condition": "1+3"}},
@@ -158,7 +162,8 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
         (
             "PursuitEvasion-Encircle-C3-v0",
             {"n_envs": 4, "env_kwargs": {"condition": "3+1", "evader": "voronoi+flee"}},
-            r"env_kwargs: evader 'voronoi\+flee' \(2 evaders\) and condition '3\+1' \(2 entries\) never run voronoi",
+            r"env_kwargs: evader 'voronoi\+flee' \(2 evaders\) and condition '3\+1' \(2 entries\) never run "
+            r"voronoi with condition 1, flee with condition 3",
         ),
         ("PursuitEvasion-v0", {"env_kwargs": [1, 2]}, r"env_kwargs must be a mapping"),
         (
