@@ -74,6 +74,15 @@ def _add_train(subparsers: Any) -> None:
     )
     parser.add_argument("--eval-episodes", type=_positive_int, default=50, help="episodes per evaluation (50)")
     parser.add_argument(
+        "--eval-condition",
+        type=int,
+        nargs="+",
+        choices=(1, 2, 3),
+        metavar="C",
+        help="conditions of every evaluation (default: the first of the training mixture); the best model has the "
+        "highest lowest capture rate among them, then the shortest mean time to capture",
+    )
+    parser.add_argument(
         "--save-freq", type=_non_negative_int, help="env steps between checkpoints (default: see docs; 0: only at end)"
     )
     parser.add_argument(
@@ -297,8 +306,10 @@ def run_train(args: argparse.Namespace) -> int:
     from sb3_maddpg.application.run_config import load_run_config
     from sb3_maddpg.application.training import (
         TrainOptions,
+        check_eval_conditions,
         default_eval_freq,
         default_save_freq,
+        eval_conditions,
         new_run_dir,
         resume_training,
         start_training,
@@ -311,15 +322,21 @@ def run_train(args: argparse.Namespace) -> int:
     if args.resume is not None:
         if args.config is not None:
             return _fail("train", "give either CONFIG or --resume RUN_DIR (the run's config.yml is used)")
-        ignored = [flag for flag, value in (("--n-envs", args.n_envs), ("--run-dir", args.run_dir)) if value]
+        fixed = (("--n-envs", args.n_envs), ("--run-dir", args.run_dir), ("--eval-condition", args.eval_condition))
+        ignored = [flag for flag, value in fixed if value]
         if ignored:
-            return _fail("train", f"{', '.join(ignored)} cannot change when resuming (the replay buffer fixes them)")
+            return _fail(
+                "train",
+                f"{', '.join(ignored)} cannot change when resuming (the replay buffer and the run's best model fix "
+                "them)",
+            )
         print(f"resuming {args.resume}", flush=True)
         result = resume_training(args.resume, args.n_timesteps, progress, args.verbose, argv)
     else:
         if args.config is None:
             return _fail("train", "give a CONFIG (zoo-format YAML, e.g. zoo_configs/quick.yml) or --resume RUN_DIR")
         if args.dry_run:
+            check_eval_conditions(args.eval_condition)
             overrides = {"n_timesteps": args.n_timesteps, "n_envs": args.n_envs}
             run_config = load_run_config(args.config, args.env_id, overrides)
             name = args.name or f"{run_config.env_id}-seed{args.seed}"
@@ -328,9 +345,11 @@ def run_train(args: argparse.Namespace) -> int:
             eval_freq = default_eval_freq(n) if args.eval_freq is None else args.eval_freq
             save_freq = default_save_freq(n) if args.save_freq is None else args.save_freq
             print(f"# {args.config} is valid; run directory would be {run_dir}")
+            conditions = args.eval_condition or eval_conditions({}, run_config)
             print(
-                f"# eval every {eval_freq} steps ({args.eval_episodes} episodes), checkpoint every {save_freq} steps"
-                f" and every {args.save_interval_s:g} s"
+                f"# eval every {eval_freq} steps ({args.eval_episodes} episodes in condition "
+                f"{', '.join(map(str, conditions))}), checkpoint every {save_freq} steps and every "
+                f"{args.save_interval_s:g} s"
             )
             print(run_config.to_yaml(), end="")
             return EXIT_OK
@@ -345,6 +364,7 @@ def run_train(args: argparse.Namespace) -> int:
             name=args.name,
             eval_freq=args.eval_freq,
             eval_episodes=args.eval_episodes,
+            eval_conditions=args.eval_condition,
             save_freq=args.save_freq,
             save_interval_s=args.save_interval_s,
             progress_bar=progress,

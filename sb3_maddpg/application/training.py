@@ -8,7 +8,9 @@ Run directory (``runs/<name>-<timestamp>/`` by default)::
     checkpoints/          model_<steps>_steps.zip (all), replay_buffer_<steps>_steps.pkl (the two latest),
                           vecnormalize_<steps>_steps.pkl (when normalising), best_<steps>_steps.json and
                           best_model_<steps>_steps.zip (the best model as it was at that checkpoint)
-    best_model.zip        best periodic evaluation (capture rate, then shorter mean time to capture); best.json
+    best_model.zip        best periodic evaluation (capture rate, then shorter mean time to capture; with several
+                          ``eval_conditions``, the lowest capture rate among them, then the shorter mean of their
+                          mean times); best.json
     final_model.zip       the model at the end (a last checkpoint with the replay buffer is written too)
     summary.csv           one row per periodic evaluation
 
@@ -68,13 +70,16 @@ __all__ = [
     "TrainOptions",
     "TrainResult",
     "default_eval_freq",
+    "check_eval_conditions",
     "default_save_freq",
+    "eval_conditions",
     "eval_scenario",
     "latest_checkpoint",
     "list_checkpoints",
     "make_train_env",
     "new_run_dir",
     "resume_training",
+    "selection_score",
     "start_training",
     "versions",
 ]
@@ -92,7 +97,8 @@ SUMMARY_FIELDS: tuple[str, ...] = (
     "eval_mean_time_to_capture_s",
     "eval_median_time_to_capture_s",
     "eval_mean_reward",
-    "new_best",
+    *(f"eval_c{c}_{column}" for c in (1, 2, 3) for column in ("capture_rate", "mean_time_to_capture_s")),
+    "new_best",  # last: a row a kill cut short lacks it (``_summary_steps``)
 )
 _CHECKPOINT = re.compile(r"^model_(\d+)_steps\.zip$")
 _CHECKPOINT_FILE = re.compile(r"^[a-z_]+_(\d+)_steps\.(zip|pkl|json)$")
@@ -128,7 +134,10 @@ class TrainOptions:
     :param runs_root: parent of the default run directories.
     :param name: run name (default ``<env id>-seed<seed>``).
     :param eval_freq: env steps between evaluations (``None``: :func:`default_eval_freq`; 0 disables).
-    :param eval_episodes: episodes per evaluation.
+    :param eval_episodes: episodes per evaluation (in each of ``eval_conditions``).
+    :param eval_conditions: the conditions of every evaluation (``None``: the first of the training mixture). The
+        first gives ``summary.csv``'s ``eval_*`` columns; the best model is the one whose lowest capture rate among
+        them is highest, then whose mean of their mean times to capture is shortest.
     :param save_freq: env steps between checkpoints (``None``: :func:`default_save_freq`; 0 disables).
     :param save_interval_s: seconds of training between checkpoints (0 disables), besides ``save_freq``.
     :param progress_bar: show SB3's progress bar.
@@ -147,6 +156,7 @@ class TrainOptions:
     name: str | None = None
     eval_freq: int | None = None
     eval_episodes: int = 50
+    eval_conditions: Sequence[int] | None = None
     save_freq: int | None = None
     save_interval_s: float = DEFAULT_SAVE_INTERVAL_S
     progress_bar: bool = False
@@ -224,24 +234,49 @@ def new_run_dir(root: str | Path, name: str, now: dt.datetime | None = None) -> 
     return path
 
 
-def eval_scenario(run_config: RunConfig) -> tuple[ArenaConfig, str, str]:
+def eval_scenario(run_config: RunConfig, condition: int | None = None) -> tuple[ArenaConfig, str, str]:
     """The evaluation scenario of a run: the training scenario with the full-strength evader and the protocol's
     time limit (2500 steps = 250 s), whatever the training episodes' ``max_steps``. A run that trains against a
     mixture of evaders (``"voronoi+flee"``) is evaluated against the first of them alone (and one that trains in a
-    mixture of conditions, ``"3+1+2"``, in the first), so that its periodic
+    mixture of conditions, ``"3+1+2"``, in the first unless ``condition`` names another), so that its periodic
     figures (and its best model) stay comparable with a run's against that evader.
 
+    :param condition: the evaluation's condition (default: the first of the training mixture).
     :return: ``(config, reward kind, evader name)``.
     """
     kwargs = dict(run_config.env_kwargs)
-    condition = parse_conditions(kwargs.pop("condition", 1))[0]
+    first = parse_conditions(kwargs.pop("condition", 1))[0]
     reward = kwargs.pop("reward", "encircle")
     evader = kwargs.pop("evader", "voronoi").split("+")[0]
     kwargs.pop("render_mode", None)
     kwargs.pop("evader_training_scale", None)
     kwargs.pop("observation", None)  # the model's own (inferred from its observation size when it is evaluated)
     kwargs.pop("max_steps", None)  # the protocol's 250 s limit, however long the training episodes are
-    return make_config(condition, **kwargs), reward, evader
+    return make_config(first if condition is None else condition, **kwargs), reward, evader
+
+
+def eval_conditions(run: dict[str, Any], run_config: RunConfig) -> list[int]:
+    """The conditions of a run's evaluations: ``run.json``'s ``eval_conditions``, or (a run from before they were
+    recorded) the first condition of the training mixture."""
+    conditions = run.get("eval_conditions")
+    if conditions is None:
+        return [parse_conditions(run_config.env_kwargs.get("condition", 1))[0]]
+    return [int(condition) for condition in conditions]
+
+
+def check_eval_conditions(conditions: Any, name: str = "--eval-condition") -> None:
+    """Refuse evaluation conditions that are not a non-empty list of distinct conditions 1-3 (``None`` passes).
+
+    :param name: what the message calls them (the flag, or ``run.json``'s key).
+    :raises ConfigError: naming ``name`` and the value.
+    """
+    if conditions is None:
+        return
+    valid = isinstance(conditions, list | tuple) and len(conditions) > 0
+    valid = valid and all(isinstance(c, int) and not isinstance(c, bool) and c in (1, 2, 3) for c in conditions)
+    if not valid or len(set(conditions)) != len(conditions):
+        shown = list(conditions) if isinstance(conditions, list | tuple) else conditions
+        raise ConfigError(f"{name} must be distinct conditions among 1, 2, 3, got {shown!r}")
 
 
 def attach_warmup_policy(model: Any, run_config: RunConfig) -> None:
@@ -365,10 +400,12 @@ def _callback_classes() -> tuple[type, type, type]:
 
     class PaperEvalCallback(BaseCallback):
         """Every ``eval_freq`` env steps and at the end, evaluate the deterministic policy with the paper's
-        protocol; log ``eval/*``, append a row to ``summary.csv``, keep ``best_model.zip``.
+        protocol in each evaluation condition; log ``eval/*``, append a row to ``summary.csv``, keep
+        ``best_model.zip``: the best is the highest lowest capture rate across the conditions, then the shortest
+        mean of their mean times to capture (with one condition: its capture rate, then its mean time).
 
         :param run_dir: the run directory.
-        :param config: evaluation scenario (full-strength evader).
+        :param configs: ``{condition: evaluation scenario}`` (full-strength evader); the first gives ``eval/*``.
         :param reward: observation kind.
         :param evader: evader name.
         :param eval_freq: env steps between evaluations.
@@ -380,7 +417,7 @@ def _callback_classes() -> tuple[type, type, type]:
         def __init__(
             self,
             run_dir: Path,
-            config: ArenaConfig,
+            configs: dict[int, ArenaConfig],
             reward: str,
             evader: str,
             eval_freq: int,
@@ -390,7 +427,7 @@ def _callback_classes() -> tuple[type, type, type]:
         ) -> None:
             super().__init__()
             self.run_dir = run_dir
-            self.config = config
+            self.configs = configs
             self.reward = reward
             self.evader = evader
             self.eval_freq = eval_freq
@@ -415,8 +452,7 @@ def _callback_classes() -> tuple[type, type, type]:
             if self.last_eval_step != self.num_timesteps:  # the final model gets its evaluation too
                 self.evaluate()
 
-        def evaluate(self) -> ConditionResult:
-
+        def evaluate(self) -> dict[int, ConditionResult]:
             vec_normalize = self.model.get_vec_normalize_env()
             normalizer = None
             if vec_normalize is not None and vec_normalize.norm_obs:
@@ -425,16 +461,21 @@ def _callback_classes() -> tuple[type, type, type]:
             self.last_eval_step = self.num_timesteps
             policy = ModelPursuerPolicy(self.model.policy, name="model", normalizer=normalizer)
             self.model.policy.set_training_mode(False)
-            start = time.perf_counter()
-            outcomes = run_episodes(policy, self.config, self.reward, self.evader, self.n_episodes, self.seed)
-            result = summarize(
-                outcomes, self.config, "model", None, self.reward, self.evader, self.seed, time.perf_counter() - start
-            )
-            self.log(result, outcomes.returns)
-            return result
+            results, returns = {}, None
+            for condition, config in self.configs.items():
+                start = time.perf_counter()
+                outcomes = run_episodes(policy, config, self.reward, self.evader, self.n_episodes, self.seed)
+                elapsed = time.perf_counter() - start
+                results[condition] = summarize(
+                    outcomes, config, "model", condition, self.reward, self.evader, self.seed, elapsed
+                )
+                returns = outcomes.returns if returns is None else returns  # the first condition's
+            self.log(results, returns)
+            return results
 
-        def log(self, result: ConditionResult, returns: np.ndarray) -> None:
+        def log(self, results: dict[int, ConditionResult], returns: np.ndarray) -> None:
             step = self.num_timesteps
+            result = next(iter(results.values()))  # the first condition: the eval/* figures
             scalars = {
                 "eval/capture_rate": result.capture_rate,
                 "eval/capture_rate_ci95_low": result.capture_rate_ci95[0],
@@ -443,6 +484,11 @@ def _callback_classes() -> tuple[type, type, type]:
             }
             if result.mean_time_to_capture_s is not None:
                 scalars["eval/mean_time_to_capture"] = result.mean_time_to_capture_s
+            if len(results) > 1:
+                for condition, other in results.items():
+                    scalars[f"eval/c{condition}/capture_rate"] = other.capture_rate
+                    if other.mean_time_to_capture_s is not None:
+                        scalars[f"eval/c{condition}/mean_time_to_capture"] = other.mean_time_to_capture_s
             for key, value in scalars.items():  # stdout at the next dump; tensorboard below, once per evaluation
                 self.logger.record(key, value, exclude="tensorboard")
             writer = _tensorboard_writer(self.model)
@@ -452,7 +498,7 @@ def _callback_classes() -> tuple[type, type, type]:
                 for value in returns:
                     writer.add_scalar("eval/episode_reward", float(value), step)
                 writer.flush()
-            score = [result.capture_rate, -(result.mean_time_to_capture_s or float(self.config.max_steps))]
+            score = selection_score(results, {c: config.max_steps for c, config in self.configs.items()})
             new_best = self.best is None or score > self.best["score"]
             if new_best:
                 self.best = {
@@ -464,6 +510,11 @@ def _callback_classes() -> tuple[type, type, type]:
                     "mean_reward": result.mean_return,
                     "n_episodes": result.n_episodes,
                 }
+                if len(results) > 1:
+                    self.best["conditions"] = {
+                        str(c): {"capture_rate": r.capture_rate, "mean_time_to_capture_s": r.mean_time_to_capture_s}
+                        for c, r in results.items()
+                    }
                 _atomic(self.run_dir / "best_model.zip", self.model.save)
                 _save_vecnormalize(self.model, self.run_dir / "vecnormalize.pkl")
                 _write_json(self.run_dir / "best.json", self.best)
@@ -482,12 +533,19 @@ def _callback_classes() -> tuple[type, type, type]:
                 "eval_mean_reward": result.mean_return,
                 "new_best": new_best,
             }
+            for condition, other in results.items():
+                row[f"eval_c{condition}_capture_rate"] = other.capture_rate
+                row[f"eval_c{condition}_mean_time_to_capture_s"] = other.mean_time_to_capture_s
             _append_summary(self.run_dir / "summary.csv", row)
             low, high = result.capture_rate_ci95
+            others = "".join(
+                f"; condition {c}: {100 * r.capture_rate:.1f}% in {_fmt(r.mean_time_to_capture_s)} s"
+                for c, r in list(results.items())[1:]
+            )
             print(  # one line per evaluation, whatever the SB3 verbosity
                 f"eval @ {step} steps: capture rate {100 * result.capture_rate:.1f}% (95% CI {100 * low:.1f}-"
                 f"{100 * high:.1f}), mean time to capture {_fmt(result.mean_time_to_capture_s)} s, mean reward "
-                f"{result.mean_return:.1f}" + (" (new best)" if new_best else ""),
+                f"{result.mean_return:.1f}{others}" + (" (new best)" if new_best else ""),
                 flush=True,
             )
 
@@ -528,6 +586,15 @@ def _callback_classes() -> tuple[type, type, type]:
             return save_checkpoint(self.model, self.folder.parent)
 
     return EpisodeLogCallback, PaperEvalCallback, ResumableCheckpointCallback
+
+
+def selection_score(results: dict[int, ConditionResult], max_steps: dict[int, int]) -> list[float]:
+    """How the best model is chosen (higher is better, compared as a list): the lowest capture rate among the
+    evaluation's conditions, then minus the mean of their mean times to capture. A condition without a capture
+    counts ``max_steps[condition]`` as its time (more than any time in seconds it could have). With one condition:
+    its capture rate, then its shorter mean time."""
+    times = [r.mean_time_to_capture_s or float(max_steps[c]) for c, r in results.items()]
+    return [min(r.capture_rate for r in results.values()), -float(np.mean(times))]
 
 
 def _best_snapshot_paths(folder: Path, steps: int) -> tuple[Path, Path, Path]:
@@ -679,11 +746,17 @@ def _write_summary(path: Path, rows: Sequence[dict[str, Any]]) -> None:
 
 def _append_summary(path: Path, row: dict[str, Any]) -> None:
     new = not path.is_file()
+    if not new:
+        with open(path, newline="") as file:
+            reader = csv.DictReader(file)
+            if tuple(reader.fieldnames or ()) != SUMMARY_FIELDS:  # a run from before a column was added
+                rows = list(reader)
+                _atomic(path, lambda tmp: _write_summary(tmp, rows))
     with open(path, "a", newline="") as file:
         writer = csv.DictWriter(file, fieldnames=SUMMARY_FIELDS)
         if new:
             writer.writeheader()
-        writer.writerow({key: "" if row[key] is None else row[key] for key in SUMMARY_FIELDS})
+        writer.writerow({key: "" if row.get(key) is None else row[key] for key in SUMMARY_FIELDS})
 
 
 @contextmanager
@@ -730,9 +803,11 @@ def _learn(
     callbacks = [episode_cb()]
     eval_cb = None
     if run["eval_freq"] > 0:
-        config, reward, evader = eval_scenario(run_config)
+        scenarios = {c: eval_scenario(run_config, c) for c in eval_conditions(run, run_config)}
+        _, reward, evader = next(iter(scenarios.values()))
+        configs = {c: config for c, (config, _, _) in scenarios.items()}
         eval_cb = eval_cb_class(
-            run_dir, config, reward, evader, run["eval_freq"], run["eval_episodes"], run["eval_seed"], best
+            run_dir, configs, reward, evader, run["eval_freq"], run["eval_episodes"], run["eval_seed"], best
         )
         callbacks.append(eval_cb)
     save_interval_s = float(run.get("save_interval_s", DEFAULT_SAVE_INTERVAL_S))
@@ -798,6 +873,7 @@ def start_training(options: TrainOptions) -> TrainResult:
     _check_int("--eval-freq", options.eval_freq, 0)
     _check_int("--eval-episodes", options.eval_episodes, 1)
     _check_int("--save-freq", options.save_freq, 0)
+    check_eval_conditions(options.eval_conditions)
     if not (isinstance(options.save_interval_s, int | float) and 0 <= options.save_interval_s < float("inf")):
         raise ConfigError(f"--save-interval-s must be a finite number >= 0, got {options.save_interval_s!r}")
     device = resolve_device(options.device)
@@ -816,6 +892,7 @@ def start_training(options: TrainOptions) -> TrainResult:
         "eval_freq": default_eval_freq(n) if options.eval_freq is None else options.eval_freq,
         "eval_episodes": options.eval_episodes,
         "eval_seed": options.seed,
+        "eval_conditions": list(options.eval_conditions or eval_conditions({}, run_config)),
         "save_freq": default_save_freq(n) if options.save_freq is None else options.save_freq,
         "save_interval_s": options.save_interval_s,
         "device": options.device,
@@ -858,6 +935,7 @@ def read_run_json(run_dir: str | Path) -> dict[str, Any]:
     for key, kind in required.items():
         if not isinstance(run.get(key), kind):
             raise ConfigError(f"{path}: {key} must be {kind.__name__}, got {run.get(key)!r}")
+    check_eval_conditions(run.get("eval_conditions"), f"{path}: eval_conditions")
     return run
 
 
