@@ -249,7 +249,8 @@ def test_parse_conditions_accepts_one_or_a_mixture_and_names_a_bad_value():
 
     speeds = make_simulator("3+1+1", evader="voronoi+flee", n_arenas=8).evader_ctx.speed
     assert list(speeds) == [CONDITIONS[c][0] for c in (3, 1, 1, 3, 1, 1, 3, 1)]  # 3 arenas of 8 on condition 3
-    for bad in (4, "3+4", "3+3", [1, 1, 1], [], True, "fast"):
+    assert parse_conditions(np.int64(2)) == (2,)  # numpy's integers are integers
+    for bad in (4, "3+4", "3+3", [1, 1, 1], [], True, np.True_, 1.0, [3, np.True_], "fast"):  # not what equals one
         with pytest.raises(ValueError, match=r"unknown condition .*expected one of \[1, 2, 3\]"):
             parse_conditions(bad)
 

@@ -286,3 +286,15 @@ def test_a_shared_actor_trained_on_the_standard_observation_drives_any_number_th
     with_id = {**kwargs, "append_agent_id": True}
     MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs=with_id, seed=0).save(tmp_path / "with_id.zip")
     assert load_pursuer_policy(tmp_path / "with_id.zip").observation == "standard"
+
+
+def test_a_subset_of_a_mixture_of_conditions_is_refused():
+    """Arena b of a mixture runs condition b mod k: a subset would hand its arenas other conditions."""
+    from pursuit_evasion.core import make_simulator
+    from sb3_maddpg.application.evaluation import _subset
+
+    mixed = make_simulator("3+1", n_arenas=4)
+    with pytest.raises(ValueError, match=r"cannot take a subset of a simulator with a mixture of conditions \(3, 1\)"):
+        _subset(mixed, np.array([True, False, True, True]))
+    single = make_simulator(3, n_arenas=4)
+    assert _subset(single, np.array([True, False, True, True])).n_arenas == 3

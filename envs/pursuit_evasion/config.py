@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass
 from typing import Any
 
@@ -40,7 +41,8 @@ def parse_conditions(condition: Any) -> tuple[int, ...]:
         parts = list(condition)
     else:
         parts = [condition]
-    bad = [c for c in parts if isinstance(c, bool) or c not in CONDITIONS]
+    # an integer, not what merely equals one (True, np.True_, 1.0)
+    bad = [c for c in parts if not isinstance(c, numbers.Integral) or isinstance(c, bool) or c not in CONDITIONS]
     if bad or (len(parts) > 1 and len(set(parts)) == 1) or not parts:
         raise ValueError(
             f"unknown condition {condition!r}; expected one of {sorted(CONDITIONS)} or a mixture of at least two "

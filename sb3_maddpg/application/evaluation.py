@@ -100,7 +100,10 @@ NEAR_WALL_M = 10.0
 
 
 def _subset(simulator: PursuitEvasionSimulator, keep: np.ndarray) -> PursuitEvasionSimulator:
-    """A simulator holding only the arenas ``keep`` (a bool mask) of ``simulator``, states copied."""
+    """A simulator holding only the arenas ``keep`` (a bool mask) of ``simulator``, states copied. A mixture of
+    conditions is refused: arena b runs condition b mod k, so a subset would hand the arenas other conditions."""
+    if simulator.conditions is not None:
+        raise ValueError(f"cannot take a subset of a simulator with a mixture of conditions {simulator.conditions}")
     sub = PursuitEvasionSimulator(
         simulator.config,
         simulator.reward_kind,

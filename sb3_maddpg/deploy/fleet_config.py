@@ -17,6 +17,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, Strict, ValidationError, model_validator
 
 from pursuit_evasion import ArenaConfig
+from pursuit_evasion.observations import OBSERVATION_KINDS
 from sb3_maddpg.deploy.clock import Clock
 from sb3_maddpg.deploy.drive import DriveLimits
 from sb3_maddpg.deploy.scaling import ScaleMap
@@ -250,9 +251,7 @@ class _Arena(_Section):
 
 class _Scenario(_Section):
     condition: Literal[1, 2, 3] = 1
-    observation: Literal["paper", "standard", "body", "pooled", "relative", "nearest", "angular", "neighbours"] = (
-        "paper"
-    )
+    observation: Literal[OBSERVATION_KINDS] = "paper"  # the tuple's members (one list of the kinds)
     evader: Text = "voronoi"
     max_steps: Annotated[int, Strict(), Field(ge=1)] = 2500
 
