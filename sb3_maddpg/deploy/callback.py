@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EventCallback
 
+from pursuit_evasion.observations import observation_dim
 from sb3_maddpg.application.policies import ModelPursuerPolicy
 from sb3_maddpg.deploy.clock import MonotonicClock
 from sb3_maddpg.deploy.fleet_config import (
@@ -83,9 +84,24 @@ class DeployCallback(BaseCallback):
         #: ``(num_timesteps, [EpisodeResult, ...])`` of every run.
         self.history: list[tuple[int, list[EpisodeResult]]] = []
 
+    def _pursuer_policy(self, name: str = "model") -> ModelPursuerPolicy:
+        """The model being trained as a pursuer policy, reading ``observation`` when one is given (refused unless
+        it has the model's observation size, so that an override cannot feed the actors another input)."""
+        policy = ModelPursuerPolicy(self.model.policy, name=name)
+        if self.observation is not None:
+            size = int(self.model.policy.observation_space.shape[1])
+            wanted = observation_dim(self.observation, policy.n_pursuers)
+            if wanted != size:
+                raise ValueError(
+                    f"observation {self.observation!r} has {wanted} values per pursuer with {policy.n_pursuers} "
+                    f"pursuers; the model reads {size} (its own kind: {policy.observation!r})"
+                )
+            policy.observation = self.observation  # e.g. "neighbours" for a 3-pursuer "standard" model
+        return policy
+
     def _fleet_config(self) -> FleetConfig:
-        pursuer_policy = ModelPursuerPolicy(self.model.policy)
-        observation = self.observation or pursuer_policy.observation
+        pursuer_policy = self._pursuer_policy()
+        observation = pursuer_policy.observation
         if self.fleet is not None:
             pursuer_policy.check_pursuer_count(len(self.fleet.pursuers))
             return self.fleet.with_changes(observation=observation)
@@ -100,7 +116,7 @@ class DeployCallback(BaseCallback):
     def run_deploy(self) -> list[EpisodeResult]:
         """Run the episodes now with the current policy, record the figures, and return the results."""
         config = self._fleet_config()
-        policy = ModelPursuerPolicy(self.model.policy, name="training model")
+        policy = self._pursuer_policy("training model")
         log_dir = None if self.log_dir is None else self.log_dir / f"deploy_{self.num_timesteps}"
         seed = self.seed + self.n_runs
         if self.simulated:

@@ -101,3 +101,17 @@ def test_standard_observation_models_are_detected(tmp_path):
     results = callback.run_deploy()
     assert str(results[0].log["deploy_observation_kind"]) == "standard"
     assert results[0].log["deploy_observations"].shape[-1] == 12
+
+
+def test_an_observation_override_is_what_the_episode_reads_and_must_fit_the_model(tmp_path):
+    """With 3 pursuers "neighbours" has the standard observation's 12 values: the override is what the robots'
+    observations are computed with (not the kind inferred from the size); one of another size is refused."""
+    model = small_model(tmp_path, reward="standard")
+    callback = DeployCallback(max_steps=5, observation="neighbours")
+    callback.init_callback(model)
+    log = callback.run_deploy()[0].log
+    assert str(log["deploy_observation_kind"]) == "neighbours" and log["deploy_observations"].shape[-1] == 12
+    wrong = DeployCallback(max_steps=5, observation="paper")
+    wrong.init_callback(model)
+    with pytest.raises(ValueError, match=r"observation 'paper' has 11 values per pursuer with 3 pursuers; the model "):
+        wrong.run_deploy()
