@@ -148,11 +148,18 @@ def make_parallel_env() -> PursuitEvasionParallelEnv:
 
 
 def train_sb3_maddpg(
-    n_envs: int, seed: int, steps: int, settings: Settings, update_reps: int, **policy_options: Any
+    n_envs: int,
+    seed: int,
+    steps: int,
+    settings: Settings,
+    update_reps: int,
+    replay_buffer_kwargs: dict[str, Any] | None = None,
+    **policy_options: Any,
 ) -> tuple:
     """sb3-maddpg's MADDPG on ``PursuitEvasionVecEnv`` (``n_envs`` arenas, ``gradient_steps=n_envs``);
-    ``policy_options`` are added to its ``policy_kwargs`` (the ablations: ``actor_output_scale=0.1`` for
-    ``sb3-maddpg-vanish``, ``ortho_init=True`` for ``sb3-maddpg-ortho``).
+    ``policy_options`` are added to its ``policy_kwargs`` and ``replay_buffer_kwargs`` go to its buffer (the
+    ablations: ``actor_output_scale=0.1`` for ``sb3-maddpg-vanish``, ``ortho_init=True`` for ``sb3-maddpg-ortho``,
+    ``sample_without_replacement=True`` for ``sb3-maddpg-noreplace``).
 
     :return: ``(policy, timed_steps, seconds, updates_per_s)``: the trained actors as a ``PursuerPolicy``, the env
         steps timed (after ``learning_starts``), their wall seconds, and updates/s of ``model.train`` alone.
@@ -183,6 +190,7 @@ def train_sb3_maddpg(
             "critic_action_layer": 1,
             **policy_options,
         },
+        replay_buffer_kwargs=replay_buffer_kwargs,
         torch_threads=1,
         seed=seed,
     )
@@ -660,9 +668,13 @@ IMPLEMENTATIONS: dict[str, tuple[str | None, Callable[..., tuple]]] = {
     # ablations of the differences against a peer, run only when named in --only
     "sb3-maddpg-vanish": (None, functools.partial(train_sb3_maddpg, actor_output_scale=0.1)),
     "sb3-maddpg-ortho": (None, functools.partial(train_sb3_maddpg, ortho_init=True)),
+    "sb3-maddpg-noreplace": (
+        None,
+        functools.partial(train_sb3_maddpg, replay_buffer_kwargs={"sample_without_replacement": True}),
+    ),
 }
 #: Implementations that run only when ``--only`` names them.
-ABLATIONS = {"sb3-maddpg-vanish", "sb3-maddpg-ortho"}
+ABLATIONS = {"sb3-maddpg-vanish", "sb3-maddpg-ortho", "sb3-maddpg-noreplace"}
 
 #: Peers that cannot be installed beside constraints.txt's pins (pip's resolver), so each runs in a venv of its own
 #: that pins its versions in the file named (with the project installed there too; docs/benchmarks.md has the

@@ -35,6 +35,9 @@ class MultiAgentReplayBuffer(ReplayBuffer):
         (cannot be used with ``handle_timeout_termination``), as in SB3.
     :param handle_timeout_termination: Handle timeout termination (due to timelimit)
         separately and treat the task as infinite horizon task.
+    :param sample_without_replacement: draw every batch without replacement over the stored
+        ``(step, env)`` transitions (AgileRL's buffer does below 16,384 stored ones), with replacement only
+        while fewer than a batch are stored; ``False`` (default): SB3's draw, with replacement.
     """
 
     def __init__(
@@ -46,7 +49,13 @@ class MultiAgentReplayBuffer(ReplayBuffer):
         n_envs: int = 1,
         optimize_memory_usage: bool = False,
         handle_timeout_termination: bool = True,
+        sample_without_replacement: bool = False,
     ) -> None:
+        if not isinstance(sample_without_replacement, bool):
+            raise ValueError(f"sample_without_replacement must be a bool, got {sample_without_replacement!r}")
+        if sample_without_replacement and optimize_memory_usage:
+            raise ValueError("sample_without_replacement cannot be used with optimize_memory_usage")
+        self.sample_without_replacement = sample_without_replacement
         self.n_agents = multi_agent_dims(observation_space, action_space).n_agents
         super().__init__(
             buffer_size,
@@ -114,9 +123,22 @@ class MultiAgentReplayBuffer(ReplayBuffer):
             self.full = True
             self.pos = 0
 
+    def sample(self, batch_size: int, env: VecNormalize | None = None) -> ReplayBufferSamples:
+        """A batch of ``batch_size`` transitions, uniformly drawn (see ``sample_without_replacement``)."""
+        if not self.sample_without_replacement:
+            return super().sample(batch_size, env=env)
+        stored = (self.buffer_size if self.full else self.pos) * self.n_envs
+        flat = distinct_indices(stored, batch_size)
+        return self._samples_at(flat // self.n_envs, flat % self.n_envs, env)
+
     def _get_samples(self, batch_inds: np.ndarray, env: VecNormalize | None = None) -> ReplayBufferSamples:
         # SB3's buffers draw from the global numpy generator, which SB3's set_random_seed seeds
         env_indices = np.random.randint(0, high=self.n_envs, size=(len(batch_inds),))  # noqa: NPY002
+        return self._samples_at(batch_inds, env_indices, env)
+
+    def _samples_at(
+        self, batch_inds: np.ndarray, env_indices: np.ndarray, env: VecNormalize | None
+    ) -> ReplayBufferSamples:
         if self.optimize_memory_usage:
             next_obs = self.observations[(batch_inds + 1) % self.buffer_size, env_indices]
         else:
@@ -136,3 +158,17 @@ class MultiAgentReplayBuffer(ReplayBuffer):
             dones=self.to_torch(dones.reshape(-1, 1), copy=False),
             rewards=self.to_torch(rewards, copy=False),
         )
+
+
+def distinct_indices(n: int, size: int) -> np.ndarray:
+    """``size`` distinct integers drawn uniformly from ``range(n)`` (with replacement when ``n < size``), from the
+    global numpy generator as SB3's draws: a draw with replacement whose repeats are drawn again until none is
+    left (a few at most when ``size`` is small against ``n``), which leaves every subset equally likely."""
+    indices = np.random.randint(0, n, size=size)  # noqa: NPY002
+    if n < size:
+        return indices
+    while True:
+        unique = np.unique(indices)
+        if unique.size == size:
+            return indices
+        indices = np.concatenate([unique, np.random.randint(0, n, size=size - unique.size)])  # noqa: NPY002
