@@ -128,7 +128,9 @@ def test_a_stop_key_interrupts_the_main_thread_like_ctrl_c():
             pytest.raises(KeyboardInterrupt),
         ):
             os.write(master, b" ")
-            deadline = time.monotonic() + 2.0
+            # the interrupt ends the wait at once; the generous deadline is for a loaded machine, where the key's
+            # reader thread can wait seconds for a core (2 s failed beside two training runs and the suite)
+            deadline = time.monotonic() + 20.0
             while time.monotonic() < deadline:
                 time.sleep(0.01)
     finally:
