@@ -30,7 +30,7 @@ def test_distinct_indices_are_distinct_in_range_and_uniform():
     np.random.seed(0)  # noqa: NPY002 (SB3's generator)
     for n, size in ((10, 10), (40, 39), (1000, 256)):
         drawn = distinct_indices(n, size)
-        assert drawn.shape == (size,) and np.unique(drawn).size == size and 0 <= drawn.min() and drawn.max() < n
+        assert drawn.shape == (size,) and np.unique(drawn).size == size and drawn.min() >= 0 and drawn.max() < n
     assert distinct_indices(3, 8).shape == (8,)  # fewer than a batch stored: with replacement
     counts = np.bincount(np.concatenate([distinct_indices(12, 6) for _ in range(6000)]), minlength=12)
     assert counts.sum() == 36000 and np.all(np.abs(counts - 3000) < 5 * np.sqrt(3000))  # each index p = 1/2

@@ -4,6 +4,7 @@ stop sent to every robot on every exit, and the robots it could not reach."""
 from __future__ import annotations
 
 import os
+import signal
 import time
 from pathlib import Path
 
@@ -120,6 +121,9 @@ def test_space_and_esc_call_the_stop_other_keys_do_not():
 
 
 def test_a_stop_key_interrupts_the_main_thread_like_ctrl_c():
+    # Python's own SIGINT handler, as in an interactive run: a test runner started as a background job of a
+    # non-interactive shell inherits SIGINT ignored, and then Python installs none and interrupt_main does nothing
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     master, slave = os.openpty()
     try:
         with (
@@ -128,14 +132,13 @@ def test_a_stop_key_interrupts_the_main_thread_like_ctrl_c():
             pytest.raises(KeyboardInterrupt),
         ):
             os.write(master, b" ")
-            # the interrupt ends the wait at once; the generous deadline is for a loaded machine, where the key's
-            # reader thread can wait seconds for a core (2 s failed beside two training runs and the suite)
-            deadline = time.monotonic() + 20.0
+            deadline = time.monotonic() + 2.0
             while time.monotonic() < deadline:
                 time.sleep(0.01)
     finally:
         os.close(master)
         os.close(slave)
+        signal.signal(signal.SIGINT, previous)
 
 
 def test_without_a_terminal_only_ctrl_c_stops(tmp_path):
