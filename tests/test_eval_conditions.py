@@ -12,6 +12,8 @@ import numpy as np
 import pytest
 import torch as th
 import yaml
+from test_run_continuity import ENV_ID
+from test_run_continuity import TINY as RUN_CONTINUITY_TINY
 
 from pursuit_evasion.config import make_config
 from sb3_maddpg.application.evaluation import EpisodeOutcomes, summarize
@@ -27,18 +29,9 @@ from sb3_maddpg.application.training import (
 )
 from sb3_maddpg.cli import main
 
-ENV_ID = "PursuitEvasion-Encircle-C1-v0"
-TINY = {
-    "n_timesteps": 160,
-    "policy": "MlpPolicy",
-    "policy_kwargs": "dict(net_arch=dict(pi=[16], qf=[32, 16]))",
-    "n_envs": 4,
-    "buffer_size": 5000,
-    "learning_starts": 60,
-    "batch_size": 32,
-    "action_noise": "ornstein-uhlenbeck",
-    "env_kwargs": {"evader_training_scale": 0.5, "max_steps": 40, "condition": "1+3"},
-}
+# the kill-and-resume tests' tiny run, shorter and trained in a mixture of conditions 1 and 3
+TINY = {**RUN_CONTINUITY_TINY, "n_timesteps": 160}
+TINY["env_kwargs"] = {**RUN_CONTINUITY_TINY["env_kwargs"], "condition": "1+3"}
 FLAGS = ["--eval-freq", "80", "--eval-episodes", "2", "--save-interval-s", "0", "--seed", "2", "--no-progress-bar"]
 
 
