@@ -33,13 +33,16 @@ def time_to_result(run_dir: Path, target: float) -> dict:
     run_record = run_dir / "run.json"
     sessions = json.loads(run_record.read_text()).get("sessions", []) if run_record.exists() else []
     wall_s = run_wall_seconds(rows, [int(session.get("from_steps", 0)) for session in sessions] or None)
+    # condition 3's column: a run evaluated in several conditions (train --eval-condition) has one per condition;
+    # an older run's eval_capture_rate is its first training condition's, condition 3 in the study's configs
+    column = "eval_c3_capture_rate" if rows and "eval_c3_capture_rate" in rows[0] else "eval_capture_rate"
     for row, seconds in zip(rows, wall_s, strict=True):
-        if row["eval_capture_rate"] and float(row["eval_capture_rate"]) >= target:
+        if row[column] and float(row[column]) >= target:
             steps = int(row["timesteps"])
             return {
                 "run": str(run_dir),
                 "reached": True,
-                "capture_rate": float(row["eval_capture_rate"]),
+                "capture_rate": float(row[column]),
                 "wall_min": seconds / 60,
                 "env_steps": steps,
                 "gradient_steps": int(max(steps - warmup, 0) * updates_per_env_step),
@@ -48,7 +51,7 @@ def time_to_result(run_dir: Path, target: float) -> dict:
     return {
         "run": str(run_dir),
         "reached": False,
-        "best_capture_rate": max((float(r["eval_capture_rate"]) for r in rows if r["eval_capture_rate"]), default=0),
+        "best_capture_rate": max((float(r[column]) for r in rows if r[column]), default=0),
         "wall_min": (wall_s[-1] if wall_s else 0.0) / 60,
         "env_steps": int(last.get("timesteps", 0)),
     }

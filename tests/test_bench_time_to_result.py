@@ -57,3 +57,14 @@ def test_sessions_come_from_run_json_where_the_time_does_not_drop(tmp_path):
     (run / "run.json").write_text(json.dumps({"sessions": [{"from_steps": 0}, {"from_steps": 37500}]}))
     result = _module().time_to_result(run, 0.932)
     assert not result["reached"] and result["wall_min"] == (300 + 320) / 60
+
+
+def test_a_run_evaluated_in_several_conditions_is_read_in_condition_3(tmp_path):
+    """With ``train --eval-condition 1 3`` the eval_* columns are condition 1's; the benchmark reads condition 3's."""
+    run = _run(tmp_path, [0.2])
+    (run / "summary.csv").write_text(
+        "timesteps,session_time_s,eval_capture_rate,eval_c1_capture_rate,eval_c3_capture_rate\n"
+        "37500,300,0.95,0.95,0.5\n75000,600,1.0,1.0,0.94\n"
+    )
+    result = _module().time_to_result(run, 0.932)
+    assert result["reached"] and result["env_steps"] == 75000 and result["capture_rate"] == 0.94
