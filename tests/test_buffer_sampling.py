@@ -68,3 +68,15 @@ def test_the_option_is_checked_and_reaches_the_buffer_through_maddpg():
     )
     model.learn(80)
     assert model.replay_buffer.sample_without_replacement is True
+
+
+def test_a_buffer_pickled_before_the_option_existed_still_samples():
+    """A checkpoint's replay buffer from an older version has no ``sample_without_replacement`` attribute: it
+    resumes with SB3's draw (a resume failed with AttributeError before the class default)."""
+    import pickle
+
+    buffer = _buffer(5)
+    del buffer.__dict__["sample_without_replacement"]
+    restored = pickle.loads(pickle.dumps(buffer))
+    assert "sample_without_replacement" not in restored.__dict__
+    assert restored.sample(4).rewards.shape == (4, N_AGENTS)

@@ -40,6 +40,9 @@ class MultiAgentReplayBuffer(ReplayBuffer):
         while fewer than a batch are stored; ``False`` (default): SB3's draw, with replacement.
     """
 
+    #: The class default, which a buffer pickled before the option existed (a checkpoint to resume) reads.
+    sample_without_replacement: bool = False
+
     def __init__(
         self,
         buffer_size: int,
