@@ -154,12 +154,14 @@ def train_sb3_maddpg(
     settings: Settings,
     update_reps: int,
     replay_buffer_kwargs: dict[str, Any] | None = None,
+    actor_layers: tuple[int, ...] | None = None,
     **policy_options: Any,
 ) -> tuple:
     """sb3-maddpg's MADDPG on ``PursuitEvasionVecEnv`` (``n_envs`` arenas, ``gradient_steps=n_envs``);
     ``policy_options`` are added to its ``policy_kwargs`` and ``replay_buffer_kwargs`` go to its buffer (the
     ablations: ``actor_output_scale=0.1`` for ``sb3-maddpg-vanish``, ``ortho_init=True`` for ``sb3-maddpg-ortho``,
-    ``sample_without_replacement=True`` for ``sb3-maddpg-noreplace``).
+    ``sample_without_replacement=True`` for ``sb3-maddpg-noreplace``, and for ``sb3-maddpg-factored``
+    ``actor_layers`` (instead of the settings' sizes) with ``actor_linear_layers``).
 
     :return: ``(policy, timed_steps, seconds, updates_per_s)``: the trained actors as a ``PursuerPolicy``, the env
         steps timed (after ``learning_starts``), their wall seconds, and updates/s of ``model.train`` alone.
@@ -186,7 +188,7 @@ def train_sb3_maddpg(
         gradient_steps=n_envs,
         action_noise="ornstein-uhlenbeck",
         policy_kwargs={
-            "net_arch": {"pi": list(settings.actor_layers), "qf": list(settings.critic_layers)},
+            "net_arch": {"pi": list(actor_layers or settings.actor_layers), "qf": list(settings.critic_layers)},
             "critic_action_layer": 1,
             **policy_options,
         },
@@ -672,9 +674,14 @@ IMPLEMENTATIONS: dict[str, tuple[str | None, Callable[..., tuple]]] = {
         None,
         functools.partial(train_sb3_maddpg, replay_buffer_kwargs={"sample_without_replacement": True}),
     ),
+    # AgileRL's actor (obs -> 64 -> 64 linear -> 64 -> 1): the 64-64 functions with the second layer factored
+    "sb3-maddpg-factored": (
+        None,
+        functools.partial(train_sb3_maddpg, actor_layers=(64, 64, 64), actor_linear_layers=[1]),
+    ),
 }
 #: Implementations that run only when ``--only`` names them.
-ABLATIONS = {"sb3-maddpg-vanish", "sb3-maddpg-ortho", "sb3-maddpg-noreplace"}
+ABLATIONS = {"sb3-maddpg-vanish", "sb3-maddpg-ortho", "sb3-maddpg-noreplace", "sb3-maddpg-factored"}
 
 #: Peers that cannot be installed beside constraints.txt's pins (pip's resolver), so each runs in a venv of its own
 #: that pins its versions in the file named (with the project installed there too; docs/benchmarks.md has the

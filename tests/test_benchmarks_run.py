@@ -77,7 +77,7 @@ def test_bench_peers_quick_benchmarl():
 
 def test_bench_peers_quick_ablation_runs_only_when_named():
     """The sb3-maddpg ablations of the differences against AgileRL (docs/benchmarks.md) run in the project's venv."""
-    ablations = ["sb3-maddpg-vanish", "sb3-maddpg-ortho", "sb3-maddpg-noreplace"]
+    ablations = ["sb3-maddpg-vanish", "sb3-maddpg-ortho", "sb3-maddpg-noreplace", "sb3-maddpg-factored"]
     out = _run("bench_peers.py", "--quick", "--markdown", "--only", "sb3-maddpg", *ablations, timeout=600)
     assert "| sb3-maddpg | 1 |" in out and all(f"| {name} | 1 |" in out for name in ablations)
     out = _run("bench_peers.py", "--quick", "--markdown", "--only", "sb3-maddpg", timeout=600)

@@ -610,6 +610,29 @@ def test_actor_output_scale_shrinks_only_the_initial_output_layer_and_survives_s
             tiny_model(env, policy_kwargs={**TINY, "actor_output_scale": bad})
 
 
+def test_actor_linear_layers_factor_a_layer_and_survive_save_load(tmp_path: Path) -> None:
+    env = nav_env(n_agents=3)
+    kwargs = {"net_arch": {"pi": [8, 6, 8], "qf": [16]}, "actor_linear_layers": [1]}
+    model = tiny_model(env, seed=0, policy_kwargs=kwargs)
+    actor = model.policy.actor
+    obs = th.as_tensor(env.reset(seed=1)[0], dtype=th.float32)[None]  # [B=1, N, obs_dim]
+    # by hand: relu after layers 0 and 2, none after layer 1 (its map runs straight into layer 2)
+    x = obs.transpose(0, 1)
+    x = th.relu(actor.layers[0](x))
+    x = th.relu(actor.layers[2](actor.layers[1](x)))
+    by_hand = actor.layers[3](x).transpose(0, 1).reshape(obs.shape[0], -1).tanh()
+    th.testing.assert_close(actor(obs), by_hand)
+    plain = tiny_model(env, seed=0, policy_kwargs={"net_arch": kwargs["net_arch"]})
+    assert not th.allclose(plain.policy.actor(obs), actor(obs))  # same draw (same seed), one activation fewer
+    model.save(tmp_path / "f.zip")
+    loaded = load_policy(tmp_path / "f.zip")
+    assert loaded.actor_linear_layers == (1,)
+    th.testing.assert_close(loaded.actor(obs), actor(obs))
+    for bad in ([3], [1, 1], [True], 1, [-1]):
+        with pytest.raises(ValueError, match=r"actor_linear_layers must be distinct indices of the actor's hidden"):
+            tiny_model(env, policy_kwargs={**kwargs, "actor_linear_layers": bad})
+
+
 def test_ortho_init_draws_orthogonal_layers_with_zero_biases_and_survives_save_load(tmp_path: Path) -> None:
     env = nav_env(n_agents=3)
     model = tiny_model(env, seed=0, policy_kwargs={**TINY, "critic_action_layer": 1, "ortho_init": True})

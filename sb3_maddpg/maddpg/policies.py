@@ -71,6 +71,9 @@ class MultiAgentActor(nn.Module):
         near-zero initial actions, as AgileRL's ``output_vanish``).
     :param ortho_init: draw every layer orthogonally with gain ``sqrt(2)`` and zero biases (before
         ``output_scale``) instead of ``nn.Linear``'s uniform draw.
+    :param linear_layers: indices (0-based) of hidden layers with no activation after them: a linear map into the
+        next layer, which factors that layer's weights in two (AgileRL's encoder-head actor, obs -> 64 -> 64
+        linear -> 64 -> act, is ``net_arch=[64, 64, 64]`` with ``linear_layers=(1,)``).
     """
 
     def __init__(
@@ -85,12 +88,14 @@ class MultiAgentActor(nn.Module):
         layer_norm: bool = False,
         output_scale: float = 1.0,
         ortho_init: bool = False,
+        linear_layers: tuple[int, ...] = (),
     ) -> None:
         super().__init__()
         self.n_agents = n_agents
         self.obs_dim = obs_dim
         self.act_dim = act_dim
         self.net_arch = list(net_arch)
+        self.linear_layers = frozenset(linear_layers)
         self.share_parameters = share_parameters
         self.append_agent_id = append_agent_id
         self.n_members = 1 if share_parameters else n_agents
@@ -126,7 +131,8 @@ class MultiAgentActor(nn.Module):
                 break
             if self.norms:
                 x = self.norms[k](x)
-            x = activate(x, self.activation)
+            if k not in self.linear_layers:
+                x = activate(x, self.activation)
         return x.transpose(0, 1).reshape(batch, n * self.act_dim)
 
     def forward(self, obs: th.Tensor) -> th.Tensor:
@@ -361,6 +367,9 @@ class MADDPGPolicy(BasePolicy):
         keeps ``nn.Linear``'s draw, 0.1 starts from near-zero actions as AgileRL's actors do (``output_vanish``).
     :param ortho_init: Draw every actor and critic layer orthogonally with gain ``sqrt(2)`` and zero biases, as
         AgileRL's networks are drawn, instead of ``nn.Linear``'s uniform draw (``False``, default).
+    :param actor_linear_layers: Indices (0-based) of the actor's hidden layers that have no activation after them
+        (default none). ``net_arch=dict(pi=[64, 64, 64], ...)`` with ``actor_linear_layers=[1]`` is AgileRL's
+        actor: the functions of a 64-64 actor with the second layer's weights factored into two 64x64 matrices.
     :param optimizer_class: The optimizer to use, ``th.optim.Adam`` by default.
     :param optimizer_kwargs: Additional keyword arguments, excluding the learning rate, to pass to the
         optimizer. Default for Adam/AdamW: ``{"fused": True}`` (one fused kernel per step on CPU and CUDA).
@@ -388,6 +397,7 @@ class MADDPGPolicy(BasePolicy):
         layer_norm: bool | Literal["actor", "critic"] = False,
         actor_output_scale: float = 1.0,
         ortho_init: bool = False,
+        actor_linear_layers: list[int] | tuple[int, ...] = (),
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = False,
@@ -421,6 +431,16 @@ class MADDPGPolicy(BasePolicy):
             raise ValueError(f"actor_output_scale must be a finite number > 0, got {actor_output_scale!r}")
         if not isinstance(ortho_init, bool):
             raise ValueError(f"ortho_init must be True or False, got {ortho_init!r}")
+        hidden = range(len(self.actor_arch))
+        if not (
+            isinstance(actor_linear_layers, list | tuple)
+            and all(isinstance(k, int) and not isinstance(k, bool) and k in hidden for k in actor_linear_layers)
+            and len(set(actor_linear_layers)) == len(actor_linear_layers)
+        ):
+            raise ValueError(
+                f"actor_linear_layers must be distinct indices of the actor's hidden layers {self.actor_arch} "
+                f"(0..{len(self.actor_arch) - 1}), got {actor_linear_layers!r}"
+            )
         self.net_arch = net_arch
         self.activation_fn = activation_fn
         self.critic_action_layer = critic_action_layer
@@ -432,6 +452,7 @@ class MADDPGPolicy(BasePolicy):
         self.layer_norm = layer_norm
         self.actor_output_scale = float(actor_output_scale)
         self.ortho_init = ortho_init
+        self.actor_linear_layers = tuple(actor_linear_layers)
         self._build(lr_schedule)
 
     def make_actor(self) -> MultiAgentActor:
@@ -447,6 +468,7 @@ class MADDPGPolicy(BasePolicy):
             layer_norm=LAYER_NORMS[self.layer_norm][0],
             output_scale=self.actor_output_scale,
             ortho_init=self.ortho_init,
+            linear_layers=self.actor_linear_layers,
         )
 
     def make_critic(self) -> MultiAgentCritic:
@@ -506,6 +528,7 @@ class MADDPGPolicy(BasePolicy):
                 layer_norm=self.layer_norm,
                 actor_output_scale=self.actor_output_scale,
                 ortho_init=self.ortho_init,
+                actor_linear_layers=self.actor_linear_layers,
                 lr_schedule=self._dummy_schedule,  # dummy lr schedule, not needed for loading policy alone
                 optimizer_class=self.optimizer_class,
                 optimizer_kwargs=self.optimizer_kwargs,
