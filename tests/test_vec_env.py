@@ -74,7 +74,10 @@ def test_parallel_env_api_and_state():
     parity check: like the VecEnv one above it cannot see a wrong reward or physics in the shared core)."""
     from pettingzoo.test import parallel_api_test
 
-    parallel_api_test(PursuitEvasionParallelEnv(max_steps=60), num_cycles=100)
+    # the API test checks that reset takes options with a dummy one (pettingzoo/test/parallel_test.py:
+    # ``reset(seed=0, options={"options": 1})``), which the env must name as ignored, and does
+    with pytest.warns(UserWarning, match=r"ignoring unknown reset options \['options'\]"):
+        parallel_api_test(PursuitEvasionParallelEnv(max_steps=60), num_cycles=100)
     env = PursuitEvasionParallelEnv()
     obs, _ = env.reset(seed=4)
     assert set(obs) == {"pursuer_0", "pursuer_1", "pursuer_2"}
