@@ -785,7 +785,13 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=100, help="evaluation episodes per trained run (0: none)")
     parser.add_argument("--batched-steps", type=int, default=3000, help="env steps of the 8-env speed runs (1 seed)")
     parser.add_argument("--update-reps", type=int, default=200, help="updates of the update-only timing")
-    parser.add_argument("--only", nargs="+", help="run only these implementations")
+    parser.add_argument(
+        "--only",
+        nargs="+",
+        choices=list(IMPLEMENTATIONS),
+        metavar="NAME",
+        help=f"run only these: {', '.join(IMPLEMENTATIONS)}",
+    )
     parser.add_argument("--markdown", action="store_true", help="print the table as markdown")
     parser.add_argument("--eval-max-steps", type=int, help=argparse.SUPPRESS)  # (--quick: shorter episodes)
     parser.add_argument(

@@ -82,3 +82,16 @@ def test_bench_peers_quick_ablation_runs_only_when_named():
     assert "| sb3-maddpg | 1 |" in out and all(f"| {name} | 1 |" in out for name in ablations)
     out = _run("bench_peers.py", "--quick", "--markdown", "--only", "sb3-maddpg", timeout=600)
     assert not any(name in out for name in ablations)
+
+
+def test_bench_peers_unknown_name_is_an_error():
+    """A misspelt implementation (the names are case-sensitive) stops the run with its name, instead of an empty
+    table."""
+    result = subprocess.run(
+        [sys.executable, str(BENCHMARKS / "bench_peers.py"), "--quick", "--only", "agilerl"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert result.returncode == 2
+    assert "invalid choice: 'agilerl'" in result.stderr and "'AgileRL'" in result.stderr
