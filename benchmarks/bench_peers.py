@@ -801,6 +801,11 @@ def main() -> None:
     if args.quick:
         args.steps, args.learning_starts, args.seeds, args.episodes = 300, 200, [0], 2
         args.batched_steps, args.update_reps, args.eval_max_steps = 296, 5, 300
+    for flag, steps in (("--steps", args.steps), ("--batched-steps", args.batched_steps)):
+        if steps <= args.learning_starts:
+            parser.error(
+                f"{flag} {steps} must exceed --learning-starts {args.learning_starts} (only later steps are timed)"
+            )
     settings = Settings(learning_starts=args.learning_starts)
     th.set_num_threads(1)
     names = available(args.only)

@@ -95,3 +95,15 @@ def test_bench_peers_unknown_name_is_an_error():
     )
     assert result.returncode == 2
     assert "invalid choice: 'agilerl'" in result.stderr and "'AgileRL'" in result.stderr
+
+
+def test_bench_peers_untimed_budget_is_an_error():
+    """A speed run shorter than the random warm-up would time nothing and print 0 env-steps/s."""
+    result = subprocess.run(
+        [sys.executable, str(BENCHMARKS / "bench_peers.py"), "--batched-steps", "400", "--only", "sb3-maddpg"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert result.returncode == 2
+    assert "--batched-steps 400 must exceed --learning-starts 2000" in result.stderr
