@@ -294,3 +294,16 @@ def test_the_zoo_refuses_mixtures_its_single_arena_envs_cannot_run():
                 "PursuitEvasion-Encircle-C3-v0", {**BASE, "n_envs": 8, "env_kwargs": env_kwargs}, for_zoo=True
             )
     validate_entry("PursuitEvasion-Encircle-C3-v0", {**BASE, "n_envs": 8, "env_kwargs": {"condition": "3+1"}})
+
+
+@pytest.mark.parametrize(
+    "path",
+    sorted((ROOT / "zoo_configs" / "encircle_study").glob("*.yml"))
+    + sorted(ROOT.glob("trained_agents/**/train_config.yml")),
+    ids=lambda p: str(p.relative_to(ROOT)),
+)
+def test_every_study_and_shipped_training_config_validates(path):
+    """The ledger (docs/experiments.md) names these files as the runs' configs: each must still load and pass the
+    validation a `sb3-maddpg train` of it would run, so that a later schema change cannot strand a recorded run."""
+    data = validate_file(path)
+    assert data, path
