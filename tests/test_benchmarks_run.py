@@ -10,10 +10,14 @@ import pytest
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
 
-def _run(script, *args, timeout=240):
-    result = subprocess.run(
+def _completed(script, *args, timeout=240):
+    return subprocess.run(
         [sys.executable, str(BENCHMARKS / script), *args], capture_output=True, text=True, timeout=timeout
     )
+
+
+def _run(script, *args, timeout=240):
+    result = _completed(script, *args, timeout=timeout)
     assert result.returncode == 0, result.stderr[-2000:]
     return result.stdout
 
@@ -87,23 +91,13 @@ def test_bench_peers_quick_ablation_runs_only_when_named():
 def test_bench_peers_unknown_name_is_an_error():
     """A misspelt implementation (the names are case-sensitive) stops the run with its name, instead of an empty
     table."""
-    result = subprocess.run(
-        [sys.executable, str(BENCHMARKS / "bench_peers.py"), "--quick", "--only", "agilerl"],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    result = _completed("bench_peers.py", "--quick", "--only", "agilerl", timeout=60)
     assert result.returncode == 2
     assert "invalid choice: 'agilerl'" in result.stderr and "'AgileRL'" in result.stderr
 
 
 def test_bench_peers_untimed_budget_is_an_error():
     """A speed run shorter than the random warm-up would time nothing and print 0 env-steps/s."""
-    result = subprocess.run(
-        [sys.executable, str(BENCHMARKS / "bench_peers.py"), "--batched-steps", "400", "--only", "sb3-maddpg"],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
+    result = _completed("bench_peers.py", "--batched-steps", "400", "--only", "sb3-maddpg", timeout=60)
     assert result.returncode == 2
     assert "--batched-steps 400 must exceed --learning-starts 2000" in result.stderr
