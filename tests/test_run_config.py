@@ -79,12 +79,20 @@ def test_entry_builds_the_papers_noise_and_schedules():
 
 
 def test_zoo_noise_keys_build_what_the_zoo_builds():
-    entry = {**BASE, "noise_type": "ornstein-uhlenbeck", "noise_std": 0.3, "learning_rate": "lin_0.001"}
+    entry = {
+        **BASE,
+        "noise_type": "ornstein-uhlenbeck",
+        "noise_std": 0.3,
+        "learning_rate": "lin_0.001",
+        "critic_learning_rate": "lin_0.003",
+    }
     validate_entry("PursuitEvasion-v0", entry)
     _, kwargs = build_model_kwargs({**entry, "train_freq": [2, "episode"]}, 3)
     noise = kwargs["action_noise"]
     assert isinstance(noise, OrnsteinUhlenbeckActionNoise) and noise._dt == 0.01 and np.allclose(noise._sigma, 0.3)
     assert isinstance(kwargs["learning_rate"], LinearSchedule) and kwargs["learning_rate"](0.5) == pytest.approx(5e-4)
+    critic_lr = kwargs["critic_learning_rate"]
+    assert isinstance(critic_lr, LinearSchedule) and critic_lr(0.5) == pytest.approx(1.5e-3)
     assert kwargs["train_freq"] == (2, "episode")
     assert "noise_type" not in kwargs and "n_timesteps" not in kwargs
 
@@ -177,6 +185,11 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
             r"matmul_precision must be None or one of \['bf16', 'ieee', 'tf32'\], got 'fp8'",
         ),
         ("PursuitEvasion-v0", {"learning_rate": "lin_x"}, r"'lin_<number>' needs a number > 0 after 'lin_'"),
+        (
+            "PursuitEvasion-v0",
+            {"critic_learning_rate": "lin_-1"},
+            r"critic_learning_rate 'lin_-1': 'lin_<number>' needs a number > 0",
+        ),
         (
             "PursuitEvasion-v0",
             {"gradient_steps": 0},

@@ -23,7 +23,7 @@ from pursuit_evasion.config import (
     parse_conditions,
 )
 from pursuit_evasion.dynamics import step_unicycle
-from pursuit_evasion.evaders import EvaderFn, evader_context, make_evader
+from pursuit_evasion.evaders import EvaderContext, EvaderFn, evader_context, make_evader
 from pursuit_evasion.geometry import control_circle, wrap_angle
 from pursuit_evasion.observations import check_observation, observation_bounds, observe
 from pursuit_evasion.rewards import reward as compute_reward
@@ -193,7 +193,6 @@ class PursuitEvasionSimulator:
         self.evader_fn = make_evader(evader)
         self.n_arenas = int(n_arenas)
         self.conditions = None if conditions is None else parse_conditions(list(conditions))
-        self.evader_ctx = evader_context(config)
         if self.conditions is not None:
             first = CONDITIONS[self.conditions[0]]
             if (config.evader_speed, config.evader_max_turn_rate) != first:
@@ -201,11 +200,7 @@ class PursuitEvasionSimulator:
                     f"config's evader ({config.evader_speed} m/s, {config.evader_max_turn_rate:.4f} rad/s) is not "
                     f"condition {self.conditions[0]}'s {first}, the first of the mixture {list(self.conditions)}"
                 )
-            # Per-arena evader limits (arena b: condition b mod k); the evaders read them from the context.
-            speed, turn = np.array(
-                [CONDITIONS[self.conditions[b % len(self.conditions)]] for b in range(self.n_arenas)]
-            ).T
-            self.evader_ctx = replace(self.evader_ctx, speed=speed, max_turn_rate=turn * config.evader_training_scale)
+        self.evader_ctx = self._evader_context()
         self.obs_low, self.obs_high = observation_bounds(self.observation_kind, config.n_pursuers)
         n = config.n_pursuers
         self.pursuers = np.zeros((self.n_arenas, n, 3))
@@ -215,6 +210,21 @@ class PursuitEvasionSimulator:
         self.pursuers[:, :, 1] = np.linspace(-10.0, 10.0, n)
         self.steps = np.zeros(self.n_arenas, dtype=np.int64)
         self.captured = np.zeros(self.n_arenas, dtype=bool)
+
+    def _evader_context(self) -> EvaderContext:
+        """The evader's limits from ``config`` (per arena with a mixture of conditions: arena b runs condition
+        ``b mod k``), the training scale applied to the turn rate."""
+        ctx = evader_context(self.config)
+        if self.conditions is None:
+            return ctx
+        speed, turn = np.array([CONDITIONS[self.conditions[b % len(self.conditions)]] for b in range(self.n_arenas)]).T
+        return replace(ctx, speed=speed, max_turn_rate=turn * self.config.evader_training_scale)
+
+    def set_evader_training_scale(self, scale: float) -> None:
+        """Change the factor on the evader's max turn rate from the next step on (an evader-strength curriculum
+        during training); ``ArenaConfig`` refuses a value outside (0, 1]."""
+        self.config = replace(self.config, evader_training_scale=scale)
+        self.evader_ctx = self._evader_context()
 
     @property
     def obs_dim(self) -> int:

@@ -96,12 +96,20 @@ class PursuitEvasionEnv(gym.Env):
             observation,
             **config_overrides,
         )
-        self.config: ArenaConfig = self.simulator.config
         self.observation_space, self.action_space = make_spaces(self.simulator)
         self.render_mode = render_mode
         self.trails = TrailRecorder()
         self._circle = np.zeros(3)
         self._figure: Any = None
+
+    @property
+    def config(self) -> ArenaConfig:
+        """The scenario (the simulator's: it follows :meth:`set_evader_training_scale`)."""
+        return self.simulator.config
+
+    def set_evader_training_scale(self, scale: float) -> None:
+        """Change the factor on the evader's max turn rate from the next step on (a training curriculum)."""
+        self.simulator.set_evader_training_scale(scale)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)

@@ -13,6 +13,7 @@ import numpy as np
 from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
+from pursuit_evasion.config import ArenaConfig
 from pursuit_evasion.core import EPISODE_SECONDS_KEY, check_render_mode, make_simulator
 from pursuit_evasion.env import TrailRecorder, make_spaces
 from pursuit_evasion.evaders import EvaderFn
@@ -69,7 +70,6 @@ class PursuitEvasionVecEnv(VecEnv):
             observation,
             **config_overrides,
         )
-        self.config = self.simulator.config
         observation_space, action_space = make_spaces(self.simulator)
         self.render_mode = render_mode
         self._attributes: dict[str, list[Any]] = {}
@@ -83,6 +83,16 @@ class PursuitEvasionVecEnv(VecEnv):
         self._start_time = time.time()
         self._trails = [TrailRecorder() for _ in range(n_envs)]
         self._circle = np.zeros((n_envs, 3))
+
+    @property
+    def config(self) -> ArenaConfig:
+        """The scenario (the simulator's: it follows :meth:`set_evader_training_scale`)."""
+        return self.simulator.config
+
+    def set_evader_training_scale(self, scale: float) -> None:
+        """Change the factor on the evader's max turn rate in every arena from the next step on (a curriculum;
+        SB3 callbacks reach it through ``env_method``)."""
+        self.simulator.set_evader_training_scale(scale)
 
     def _reset_arenas(self, indices: Sequence[int]) -> None:
         rngs = []
@@ -224,6 +234,12 @@ class PursuitEvasionVecEnv(VecEnv):
     ) -> list[Any]:
         if method_name == "render":
             return list(self.get_images())
+        if method_name == "set_evader_training_scale":
+            # One simulator holds every arena: a per-arena scale is not supported, so indices must be all of them.
+            if self._indices(indices) != list(range(self.num_envs)):
+                raise ValueError(f"set_evader_training_scale applies to every arena at once, got indices={indices!r}")
+            self.set_evader_training_scale(*method_args, **method_kwargs)
+            return [None] * self.num_envs
         raise AttributeError(f"PursuitEvasionVecEnv arenas have no method {method_name!r}")
 
     def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None) -> list[bool]:

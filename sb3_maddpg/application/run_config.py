@@ -548,23 +548,26 @@ def build_callbacks(value: Any) -> list[Any]:
 
 
 def preprocess_schedules(hyperparams: dict[str, Any]) -> dict[str, Any]:
-    """The zoo's schedule preprocessing: ``learning_rate: lin_<x>`` -> a linear schedule from ``x`` to 0, a number
-    -> a constant schedule (``rl_zoo3``'s ``ExperimentManager._preprocess_schedules``, in a few lines: the zoo's
-    own would pickle its ``SimpleLinearSchedule`` into the saved model, which then needs rl_zoo3 to load).
-    Values of other types are left for ``MADDPG`` to refuse.
+    """The zoo's schedule preprocessing, for ``learning_rate`` and ``critic_learning_rate``: ``lin_<x>`` -> a
+    linear schedule from ``x`` to 0, a number -> a constant schedule (``rl_zoo3``'s
+    ``ExperimentManager._preprocess_schedules``, in a few lines: the zoo's own would pickle its
+    ``SimpleLinearSchedule`` into the saved model, which then needs rl_zoo3 to load). Values of other types are
+    left for ``MADDPG`` to refuse.
 
     :raises ConfigError: for a ``lin_`` string whose rest is not a number.
     """
     from stable_baselines3.common.utils import ConstantSchedule, LinearSchedule
 
-    value = hyperparams.get("learning_rate")
-    if isinstance(value, str) and value.startswith("lin_"):
-        if not (_is_float(value[4:]) and float(value[4:]) > 0):
-            raise ConfigError(f"learning_rate {value!r}: 'lin_<number>' needs a number > 0 after 'lin_'")
-        return {**hyperparams, "learning_rate": LinearSchedule(float(value[4:]), 0.0, 1.0)}
-    if isinstance(value, int | float) and not isinstance(value, bool) and value > 0:
-        return {**hyperparams, "learning_rate": ConstantSchedule(float(value))}
-    return hyperparams
+    result = dict(hyperparams)
+    for key in ("learning_rate", "critic_learning_rate"):
+        value = hyperparams.get(key)
+        if isinstance(value, str) and value.startswith("lin_"):
+            if not (_is_float(value[4:]) and float(value[4:]) > 0):
+                raise ConfigError(f"{key} {value!r}: 'lin_<number>' needs a number > 0 after 'lin_'")
+            result[key] = LinearSchedule(float(value[4:]), 0.0, 1.0)
+        elif isinstance(value, int | float) and not isinstance(value, bool) and value > 0:
+            result[key] = ConstantSchedule(float(value))
+    return result
 
 
 def _is_float(text: str) -> bool:

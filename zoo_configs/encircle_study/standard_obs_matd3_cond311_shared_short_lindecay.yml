@@ -1,0 +1,33 @@
+# Encircling study (docs/experiments.md), run "standard_obs-matd3-cond311-shared-short-lindecay": the 1000-step
+# configuration (standard_obs_matd3_cond311_shared_short.yml) with one change, both learning rates decay linearly
+# to 0 over the 300k env steps (the zoo's `lin_<x>`). Its three seeds' evaluations swing from 100% to 47-64% in C3
+# between checkpoints 37.5k steps apart: the policy moves on after it has learned. A decaying step size should
+# keep late checkpoints where the good ones are.
+#
+#   sb3-maddpg train zoo_configs/encircle_study/standard_obs_matd3_cond311_shared_short_lindecay.yml --seed 0 --eval-freq 37500 --eval-episodes 100 --eval-condition 3 1 2
+PursuitEvasion-Encircle-C3-v0:
+  n_timesteps: 300000
+  policy: MlpPolicy
+  policy_kwargs: "dict(net_arch=dict(pi=[64, 64], qf=[256, 128]), critic_action_layer=1, n_critics=2, share_actor=True, append_agent_id=False)"
+  n_envs: 8
+  buffer_size: 300000
+  learning_starts: 10000
+  batch_size: 256
+  learning_rate: lin_0.0001
+  critic_learning_rate: lin_0.0003
+  gamma: 0.99
+  tau: 0.005
+  target_update_interval: 1
+  train_freq: 1
+  gradient_steps: 2
+  action_noise: ornstein-uhlenbeck
+  policy_delay: 2
+  target_policy_noise: 0.2
+  target_noise_clip: 0.5
+  normalize: false
+  env_kwargs:
+    evader_training_scale: 0.5
+    max_steps: 1000
+    observation: standard
+    evader: voronoi+flee
+    condition: 3+1+1
