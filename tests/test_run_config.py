@@ -185,6 +185,7 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
             r"matmul_precision must be None or one of \['bf16', 'ieee', 'tf32'\], got 'fp8'",
         ),
         ("PursuitEvasion-v0", {"learning_rate": "lin_x"}, r"'lin_<number>' needs a number > 0 after 'lin_'"),
+        ("PursuitEvasion-v0", {"critic_learning_rate": float("inf")}, r"critic_learning_rate must be a number > 0"),
         (
             "PursuitEvasion-v0",
             {"critic_learning_rate": "lin_-1"},
@@ -279,6 +280,8 @@ def test_warmup_policy_names_become_scripted_controllers_in_the_training_layer(t
     assert model.warmup_policy.config.evader_speed == 12.5  # condition 3's scenario
     with pytest.raises(ConfigError, match="warmup_policy names are resolved by `sb3-maddpg train` only"):
         validate_entry("PursuitEvasion-v0", {**BASE, "warmup_policy": "encircle"}, for_zoo=True)
+    with pytest.raises(ConfigError, match=r"critic_learning_rate 'lin_0.001': the zoo converts only learning_rate's"):
+        validate_entry("PursuitEvasion-v0", {**BASE, "critic_learning_rate": "lin_0.001"}, for_zoo=True)
 
 
 def test_evaluation_scenario_uses_the_protocol_limit_and_full_strength_evader(tmp_path):

@@ -82,7 +82,7 @@ def _bind(cls: type, kwargs: Any, where: str, what: str, skip: tuple[str, ...] =
 
 def check_callback_kwargs(item: Any, where: str) -> None:
     """One ``callback`` item (``'module.Class'`` or ``{'module.Class': {kwargs}}``) names an SB3 callback class
-    whose constructor takes those keyword arguments."""
+    whose constructor takes those keyword arguments and accepts their values."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     name, kwargs = next(iter(item.items())) if isinstance(item, dict) else (item, {})
@@ -90,6 +90,12 @@ def check_callback_kwargs(item: Any, where: str) -> None:
     if not issubclass(cls, BaseCallback):
         raise _config_error(f"{where}: callback {name!r} is not an SB3 callback (a BaseCallback subclass)")
     _bind(cls, {} if kwargs is None else kwargs, where, f"callback {name!r}")
+    try:
+        # the class checks its own values (e.g. EvaderCurriculumCallback's scales): build it once here, so that a bad
+        # value fails before a run directory is made rather than when training starts
+        cls(**(kwargs or {}))
+    except (ValueError, TypeError) as exc:
+        raise _config_error(f"{where}: callback {name!r}: {exc}") from None
 
 
 def check_replay_buffer_kwargs(cls: type, kwargs: Any, where: str) -> None:

@@ -17,6 +17,7 @@ In a run's YAML (the zoo's ``callback`` key)::
 
 from __future__ import annotations
 
+import warnings
 from typing import Annotated, Self
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -25,7 +26,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 __all__ = ["EvaderCurriculumCallback", "EvaderScaleSchedule"]
 
 #: The evader's turn-rate factor: ``ArenaConfig.evader_training_scale`` accepts (0, 1].
-Scale = Annotated[float, Field(gt=0.0, le=1.0, strict=False)]
+Scale = Annotated[float, Field(gt=0.0, le=1.0, strict=True)]
 Step = Annotated[int, Field(ge=0, strict=True)]
 
 
@@ -41,10 +42,10 @@ class EvaderScaleSchedule(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    start_scale: Scale = 0.5
-    end_scale: Scale = 1.0
-    start_step: Step = 0
-    end_step: Step = 1
+    start_scale: Scale
+    end_scale: Scale
+    start_step: Step
+    end_step: Step
 
     @model_validator(mode="after")
     def _steps_in_order(self) -> Self:
@@ -64,20 +65,21 @@ class EvaderCurriculumCallback(BaseCallback):
     ``train/evader_training_scale``. The factor depends on ``num_timesteps`` only, so a resumed run carries on
     where it stopped; evaluation envs are not touched (the protocol's evader is full strength).
 
-    :param start_scale: factor until ``start_step``, in (0, 1].
-    :param end_scale: factor from ``end_step`` on, in (0, 1].
     :param start_step: env steps at which the factor starts to move.
     :param end_step: env steps at which it reaches ``end_scale``.
+    :param start_scale: factor until ``start_step``, in (0, 1] (the paper's curriculum: 0.5); a run's
+        ``env_kwargs.evader_training_scale`` should be the same (a warning says when it is not).
+    :param end_scale: factor from ``end_step`` on, in (0, 1] (the evaluation evader: 1.0).
     :param verbose: SB3's verbosity.
     :raises ValueError: one line naming the bad value.
     """
 
     def __init__(
         self,
+        start_step: int,
+        end_step: int,
         start_scale: float = 0.5,
         end_scale: float = 1.0,
-        start_step: int = 0,
-        end_step: int = 1,
         verbose: int = 0,
     ) -> None:
         super().__init__(verbose)
@@ -89,7 +91,8 @@ class EvaderCurriculumCallback(BaseCallback):
             error = exc.errors()[0]
             where = ".".join(str(part) for part in error["loc"])
             value = f" {error['input']!r}" if where else ""
-            raise ValueError(f"EvaderCurriculumCallback {where or 'arguments'}{value}: {error['msg']}") from None
+            message = error["msg"].removeprefix("Value error, ")
+            raise ValueError(f"EvaderCurriculumCallback {where or 'arguments'}{value}: {message}") from None
         self.scale: float | None = None
 
     def _apply(self) -> None:
@@ -100,6 +103,15 @@ class EvaderCurriculumCallback(BaseCallback):
         self.logger.record("train/evader_training_scale", scale)
 
     def _on_training_start(self) -> None:
+        if self.num_timesteps == 0:
+            (config,) = self.training_env.get_attr("config", indices=[0])
+            if config.evader_training_scale != self.schedule.start_scale:
+                warnings.warn(
+                    f"the env's evader_training_scale {config.evader_training_scale} is not the curriculum's "
+                    f"start_scale {self.schedule.start_scale}; the curriculum's applies",
+                    stacklevel=2,
+                )
+        self.scale = None  # a new env (model.set_env) may hold any scale: set it again
         self._apply()
 
     def _on_step(self) -> bool:

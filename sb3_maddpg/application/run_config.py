@@ -343,6 +343,11 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
             f"{where}: warmup_policy names are resolved by `sb3-maddpg train` only; the zoo passes values to "
             f"MADDPG unchanged (remove it, or train with sb3-maddpg train)"
         )
+    if for_zoo and isinstance(entry.get("critic_learning_rate"), str):
+        raise ConfigError(
+            f"{where}: critic_learning_rate {entry['critic_learning_rate']!r}: the zoo converts only learning_rate's "
+            f"'lin_<x>'; give a number, or train with sb3-maddpg train"
+        )
     if "n_timesteps" not in entry:
         raise ConfigError(f"{where}: n_timesteps is required (an int >= 1)")
     n_timesteps = entry["n_timesteps"]
@@ -565,7 +570,7 @@ def preprocess_schedules(hyperparams: dict[str, Any]) -> dict[str, Any]:
             if not (_is_float(value[4:]) and float(value[4:]) > 0):
                 raise ConfigError(f"{key} {value!r}: 'lin_<number>' needs a number > 0 after 'lin_'")
             result[key] = LinearSchedule(float(value[4:]), 0.0, 1.0)
-        elif isinstance(value, int | float) and not isinstance(value, bool) and value > 0:
+        elif _is_number(value) and value > 0:
             result[key] = ConstantSchedule(float(value))
     return result
 

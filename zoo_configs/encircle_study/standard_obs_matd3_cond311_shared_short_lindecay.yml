@@ -1,8 +1,8 @@
 # Encircling study (docs/experiments.md), run "standard_obs-matd3-cond311-shared-short-lindecay": the 1000-step
-# configuration (standard_obs_matd3_cond311_shared_short.yml) with one change, both learning rates decay linearly
-# to 0 over the 300k env steps (the zoo's `lin_<x>`). Its three seeds' evaluations swing from 100% to 47-64% in C3
-# between checkpoints 37.5k steps apart: the policy moves on after it has learned. A decaying step size should
-# keep late checkpoints where the good ones are.
+# configuration (standard_obs_matd3_cond311_shared_short.yml) with one change, both learning rates decay linearly to
+# 0 over the 300k env steps (`lin_<x>`; `sb3-maddpg train` only: the zoo converts learning_rate alone). Its three
+# seeds' evaluations swing from 100% to 47-64% in C3 between checkpoints 37.5k steps apart: the policy moves on after
+# it has learned. A decaying step size should keep late checkpoints where the good ones are.
 #
 #   sb3-maddpg train zoo_configs/encircle_study/standard_obs_matd3_cond311_shared_short_lindecay.yml --seed 0 --eval-freq 37500 --eval-episodes 100 --eval-condition 3 1 2
 PursuitEvasion-Encircle-C3-v0:
