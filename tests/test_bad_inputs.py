@@ -227,9 +227,11 @@ YAML_ENTRY_CASES: list[tuple[dict[str, Any], tuple[str, ...]]] = [
             "w_c",
             "alpha",
             "capture_bonus",
+            "w_spread",
         )
         for value in ("x", float("nan"))
     ],
+    ({"env_kwargs": {"w_spread": -0.5}}, ("w_spread", "-0.5")),
     *[
         ({"env_kwargs": {key: value}}, (key, repr(value)))
         for key in ("arena_radius", "dt", "pursuer_speed")

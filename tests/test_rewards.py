@@ -8,7 +8,7 @@ import pytest
 from pursuit_evasion.config import ArenaConfig
 from pursuit_evasion.geometry import incircle
 from pursuit_evasion.observations import encircle_observation, standard_observation
-from pursuit_evasion.rewards import encircle_reward, standard_reward
+from pursuit_evasion.rewards import bearing_concentration, encircle_reward, standard_reward
 
 CONFIG = ArenaConfig()
 
@@ -50,6 +50,28 @@ def test_evenness_term_and_capture_bonus():
     closeness = 1 - d / 70.0
     expected = -0.0 - evenness - 3.0 + 0.5 * closeness * np.exp(closeness) + 100.0
     np.testing.assert_allclose(reward[0], expected, atol=1e-12)
+
+
+def test_spread_term_penalises_a_pack_and_not_an_even_ring():
+    evader = np.array([[5.0, -3.0], [5.0, -3.0], [0.0, 0.0]])
+    ring = _equilateral(30.0, centre=(5.0, -3.0))[0]  # evenly around the evader
+    pack = np.array([[15.0, -3.0], [25.0, -3.0], [40.0, -3.0]])  # all due east of it
+    # two east, one north (hand-worked: mean of (1, 0), (1, 0), (0, 1) is (2/3, 1/3)); one pursuer on the evader
+    mixed = np.array([[10.0, 0.0], [20.0, 0.0], [0.0, 0.0]])
+    pursuers = np.stack([ring, pack, mixed])
+    pursuers[2, 2] = [0.0, 7.0]
+    np.testing.assert_allclose(bearing_concentration(pursuers, evader), [0.0, 1.0, math.hypot(2, 1) / 3], atol=1e-12)
+    on_evader = np.array([[[0.0, 0.0], [10.0, 0.0], [20.0, 0.0]]])
+    np.testing.assert_allclose(bearing_concentration(on_evader, np.zeros((1, 2))), [2 / 3])
+
+    circle = incircle(pursuers)
+    captured = np.zeros(3, dtype=bool)
+    plain = encircle_reward(pursuers, evader, circle, captured, CONFIG)
+    spread = encircle_reward(pursuers, evader, circle, captured, ArenaConfig(w_spread=0.5))
+    expected = np.repeat(-0.5 * bearing_concentration(pursuers, evader)[:, None], 3, axis=1)
+    np.testing.assert_allclose(spread - plain, expected, atol=1e-12)
+    with pytest.raises(ValueError, match=r"w_spread must be a finite number >= 0, got -1.0"):
+        ArenaConfig(w_spread=-1.0)
 
 
 def test_standard_reward():

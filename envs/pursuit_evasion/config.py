@@ -72,6 +72,9 @@ class ArenaConfig:
     :param c: constant offset of eq. (12); ``None`` means ``alpha * e`` (the largest closeness bonus),
         which keeps the base reward <= 0 as the paper asks.
     :param capture_bonus: reward added to every pursuer on capture (paper 3.5: 100).
+    :param w_spread: weight of the spread term S_r this project adds to eq. (12) (0, the default, is the paper's
+        reward): ``-w_spread * S_r`` with ``S_r`` the mean resultant length of the pursuers' bearings from the
+        evader (0: spread evenly around it, 1: one pack on one side).
     """
 
     n_pursuers: int = 3
@@ -89,6 +92,7 @@ class ArenaConfig:
     alpha: float = 1.0
     c: float | None = None
     capture_bonus: float = 100.0
+    w_spread: float = 0.0
 
     def __post_init__(self) -> None:
         positive = {
@@ -114,7 +118,7 @@ class ArenaConfig:
             raise ValueError(
                 f"capture distance 2*agent_radius={self.capture_distance} must be < arena_radius={self.arena_radius}"
             )
-        for name in ("w_c", "alpha", "capture_bonus", "evader_speed"):
+        for name in ("w_c", "alpha", "capture_bonus", "evader_speed", "w_spread"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")

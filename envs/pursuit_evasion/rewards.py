@@ -7,7 +7,7 @@ import numpy as np
 
 from pursuit_evasion.config import ArenaConfig
 
-__all__ = ["encircle_reward", "reward", "standard_reward"]
+__all__ = ["bearing_concentration", "encircle_reward", "reward", "standard_reward"]
 
 
 def encircle_reward(
@@ -27,7 +27,11 @@ def encircle_reward(
     :param pursuer_xy: ``[B, N, 2]``; ``evader_xy``: ``[B, 2]``.
     :param circle: control circle centre ``[B, 2]`` and radius ``[B]``.
     :param captured: ``[B]`` bool.
-    :param config: the scenario (w_c, alpha, c, capture bonus, Delta_max, Delta_max(ic -> p)).
+    With ``config.w_spread > 0`` every pursuer also gets ``-w_spread S_r``, ``S_r = |mean_i (p_i - e) / |p_i - e||``
+    (the mean resultant length of the bearings from the evader: 0 spread evenly around it, 1 one pack), a term the
+    paper does not have: the incircle terms reward a small, even control circle, but not the pursuers' sides.
+
+    :param config: the scenario (w_c, alpha, c, capture bonus, w_spread, Delta_max, Delta_max(ic -> p)).
     :return: ``[B, N]`` float64.
     """
     centre, radius = circle
@@ -41,7 +45,18 @@ def encircle_reward(
     inside = (evader_to_centre - radius) < 0.0  # beta = -1
     bonus = np.where(inside[:, None], config.alpha * closeness * np.exp(closeness), 0.0)
     total = -position_term[:, None] - evenness_term - config.reward_offset + bonus
+    if config.w_spread > 0.0:
+        total = total - config.w_spread * bearing_concentration(pursuer_xy, evader_xy)[:, None]
     return total + config.capture_bonus * captured[:, None]
+
+
+def bearing_concentration(pursuer_xy: np.ndarray, evader_xy: np.ndarray) -> np.ndarray:
+    """``[B]`` mean resultant length of the unit vectors from the evader to each pursuer: 0 when the pursuers
+    surround the evader evenly, 1 when they all lie in one direction (a pursuer on the evader counts as 0)."""
+    offsets = pursuer_xy - evader_xy[:, None, :]
+    norms = np.linalg.norm(offsets, axis=-1, keepdims=True)
+    units = np.divide(offsets, norms, out=np.zeros_like(offsets), where=norms > 1e-9)
+    return np.linalg.norm(units.mean(axis=1), axis=-1)
 
 
 def standard_reward(
