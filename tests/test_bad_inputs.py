@@ -239,6 +239,15 @@ YAML_ENTRY_CASES: list[tuple[dict[str, Any], tuple[str, ...]]] = [
     ],
     ({"env_kwargs": {"evader_training_scale": 0}}, ("evader_training_scale", "0")),
     ({"env_kwargs": {"evader_training_scale": 2}}, ("evader_training_scale", "2")),
+    ({"env_kwargs": {"evader_training_scale": "0.5+1"}}, ("evader_training_scale", "'0.5+1'", "2 entries")),
+    (
+        {"env_kwargs": {"condition": "3+1+1", "evader_training_scale": "0.5+1"}},
+        ("evader_training_scale", "'0.5+1'", "'3+1+1'"),
+    ),
+    (
+        {"env_kwargs": {"condition": "3+1+1", "evader_training_scale": "0.5+x+1"}},
+        ("evader_training_scale", "'0.5+x+1'", "(0, 1]"),
+    ),
     ({"env_kwargs": {"agent_radius": 50}}, ("agent_radius",)),
 ]
 

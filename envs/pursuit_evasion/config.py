@@ -51,6 +51,44 @@ def parse_conditions(condition: Any) -> tuple[int, ...]:
     return tuple(int(c) for c in parts)
 
 
+def parse_training_scales(scale: Any, conditions: tuple[int, ...] | None) -> tuple[float, ...]:
+    """The training scales of an ``evader_training_scale`` argument: one factor in (0, 1] for every arena (``0.5``),
+    or, beside a mixture of conditions, one per entry of that mixture, given as ``"0.5+1+1"`` or ``[0.5, 1, 1]``
+    (with ``condition: "3+1+1"``: condition 3's arenas train against the 50% evader, condition 1's at full
+    strength).
+
+    :param conditions: the parsed ``condition`` argument (:func:`parse_conditions`), or ``None``.
+    :raises ValueError: naming the value, if an entry is not a number in (0, 1], or a mixture does not have one
+        entry per entry of a mixture of conditions.
+    """
+    if isinstance(scale, str):
+        try:
+            parts: list[Any] = [float(part) for part in scale.split("+")]
+        except ValueError:
+            parts = [scale]
+    elif isinstance(scale, list | tuple):
+        parts = list(scale)
+    else:
+        parts = [scale]
+    bad = [
+        s
+        for s in parts
+        if not isinstance(s, numbers.Real) or isinstance(s, bool) or not (math.isfinite(s) and 0.0 < s <= 1.0)
+    ]
+    if bad or not parts:
+        raise ValueError(
+            f"evader_training_scale must be in (0, 1], or one such factor per entry of a mixture of conditions "
+            f"('0.5+1+1' with condition '3+1+1'), got {scale!r}"
+        )
+    if len(parts) > 1 and (conditions is None or len(conditions) != len(parts)):
+        mixture = None if conditions is None else "+".join(map(str, conditions))
+        raise ValueError(
+            f"evader_training_scale {scale!r} has {len(parts)} entries; a mixture of scales needs a mixture of "
+            f"conditions with as many entries (entry i of each applies to the same arenas), got condition {mixture!r}"
+        )
+    return tuple(float(s) for s in parts)
+
+
 @dataclass(frozen=True)
 class ArenaConfig:
     """All constants of one pursuit-evasion scenario.

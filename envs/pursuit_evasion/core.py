@@ -21,6 +21,7 @@ from pursuit_evasion.config import (
     ArenaConfig,
     make_config,
     parse_conditions,
+    parse_training_scales,
 )
 from pursuit_evasion.dynamics import step_unicycle
 from pursuit_evasion.evaders import EvaderContext, EvaderFn, evader_context, make_evader
@@ -172,6 +173,9 @@ class PursuitEvasionSimulator:
     :param conditions: a mixture of Table 3 conditions (:func:`~pursuit_evasion.config.parse_conditions`): arena
         ``b`` runs the evader speed and turn rate (times ``config``'s training scale) of ``conditions[b mod k]``,
         everything else from ``config``; ``None``: every arena runs ``config``'s evader.
+    :param training_scales: with ``conditions``, one training scale per entry of the mixture
+        (:func:`~pursuit_evasion.config.parse_training_scales`): arena ``b``'s evader turns at
+        ``training_scales[b mod k]`` of its condition's rate; ``None``: ``config``'s scale in every arena.
     """
 
     def __init__(
@@ -182,6 +186,7 @@ class PursuitEvasionSimulator:
         n_arenas: int = 1,
         observation: str | None = None,
         conditions: Sequence[int] | None = None,
+        training_scales: Sequence[float] | None = None,
     ) -> None:
         if reward not in REWARD_KINDS:
             raise ValueError(f"unknown reward {reward!r}; expected one of {list(REWARD_KINDS)}")
@@ -200,6 +205,14 @@ class PursuitEvasionSimulator:
                     f"config's evader ({config.evader_speed} m/s, {config.evader_max_turn_rate:.4f} rad/s) is not "
                     f"condition {self.conditions[0]}'s {first}, the first of the mixture {list(self.conditions)}"
                 )
+        self.training_scales = None
+        if training_scales is not None:
+            self.training_scales = parse_training_scales(list(training_scales), self.conditions)
+            if self.training_scales[0] != config.evader_training_scale:
+                raise ValueError(
+                    f"config's evader_training_scale {config.evader_training_scale} is not "
+                    f"{self.training_scales[0]}, the first of the training scales {list(self.training_scales)}"
+                )
         self.evader_ctx = self._evader_context()
         self.obs_low, self.obs_high = observation_bounds(self.observation_kind, config.n_pursuers)
         n = config.n_pursuers
@@ -213,17 +226,23 @@ class PursuitEvasionSimulator:
 
     def _evader_context(self) -> EvaderContext:
         """The evader's limits from ``config`` (per arena with a mixture of conditions: arena b runs condition
-        ``b mod k``), the training scale applied to the turn rate."""
+        ``b mod k``), the training scale (arena b's own with ``training_scales``) applied to the turn rate."""
         ctx = evader_context(self.config)
         if self.conditions is None:
             return ctx
-        speed, turn = np.array([CONDITIONS[self.conditions[b % len(self.conditions)]] for b in range(self.n_arenas)]).T
-        return replace(ctx, speed=speed, max_turn_rate=turn * self.config.evader_training_scale)
+        entry = np.arange(self.n_arenas) % len(self.conditions)
+        speed, turn = np.array([CONDITIONS[self.conditions[k]] for k in entry]).T
+        scale = self.config.evader_training_scale
+        if self.training_scales is not None:
+            scale = np.array(self.training_scales)[entry]
+        return replace(ctx, speed=speed, max_turn_rate=turn * scale)
 
     def set_evader_training_scale(self, scale: float) -> None:
         """Change the factor on the evader's max turn rate from the next step on (an evader-strength curriculum
-        during training); ``ArenaConfig`` refuses a value outside (0, 1]."""
+        during training), in every arena: it replaces a mixture of training scales. ``ArenaConfig`` refuses a
+        value outside (0, 1]."""
         self.config = replace(self.config, evader_training_scale=scale)
+        self.training_scales = None
         self.evader_ctx = self._evader_context()
 
     @property
@@ -338,23 +357,26 @@ def make_simulator(
     n_pursuers: int = 3,
     n_boundary_points: int = 64,
     evader: str | EvaderFn = "voronoi",
-    evader_training_scale: float = 1.0,
+    evader_training_scale: float | str | Sequence[float] = 1.0,
     n_arenas: int = 1,
     observation: str | None = None,
     **config_overrides: Any,
 ) -> PursuitEvasionSimulator:
     """The simulator behind every front, from the fronts' keyword arguments (documented on
     :class:`~pursuit_evasion.env.PursuitEvasionEnv`); ``config_overrides`` are other ArenaConfig fields.
-    ``condition`` may be a mixture (``"3+1+2"``, see :func:`~pursuit_evasion.config.parse_conditions`)."""
+    ``condition`` may be a mixture (``"3+1+2"``, see :func:`~pursuit_evasion.config.parse_conditions`), and with
+    one ``evader_training_scale`` may give a scale per entry (``"0.5+1+1"``,
+    :func:`~pursuit_evasion.config.parse_training_scales`)."""
     conditions = None if condition is None else parse_conditions(condition)
     mixed = conditions is not None and len(conditions) > 1
     if conditions is not None:
         check_mixtures(conditions, evader, config_overrides)
+    scales = parse_training_scales(evader_training_scale, conditions)
     config = make_config(
         None if conditions is None else conditions[0],
         n_pursuers=n_pursuers,
         n_boundary_points=n_boundary_points,
-        evader_training_scale=evader_training_scale,
+        evader_training_scale=scales[0],
         **config_overrides,
     )
     return PursuitEvasionSimulator(
@@ -364,6 +386,7 @@ def make_simulator(
         n_arenas=n_arenas,
         observation=observation,
         conditions=conditions if mixed else None,
+        training_scales=scales if len(scales) > 1 else None,
     )
 
 

@@ -60,7 +60,8 @@ class PursuitEvasionEnv(gym.Env):
     :param n_boundary_points: virtual Voronoi sites on the arena circle for the evader.
     :param evader: registered evader name (``"voronoi"``, ``"area_gradient"``, ``"flee"``, ``"static"``) or a
         callable ``(evader_pose [B,3], pursuer_poses [B,N,3], ctx) -> turn [B]``.
-    :param evader_training_scale: factor on the evader's max turn rate (0.5 = the paper's training curriculum).
+    :param evader_training_scale: factor on the evader's max turn rate (0.5 = the paper's training curriculum);
+        with a mixture of conditions, one factor per entry (``"0.5+1+1"`` beside ``"3+1+1"``).
     :param render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
     :param observation: ``"paper"`` (eq. 13), ``"standard"``, or one of the N-independent body-frame kinds
         ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``
@@ -79,7 +80,7 @@ class PursuitEvasionEnv(gym.Env):
         n_pursuers: int = 3,
         n_boundary_points: int = 64,
         evader: str | EvaderFn = "voronoi",
-        evader_training_scale: float = 1.0,
+        evader_training_scale: float | str | Sequence[float] = 1.0,
         render_mode: str | None = None,
         observation: str | None = None,
         **config_overrides: Any,

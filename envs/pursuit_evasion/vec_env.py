@@ -35,7 +35,8 @@ class PursuitEvasionVecEnv(VecEnv):
     :param n_pursuers: number of pursuers.
     :param n_boundary_points: virtual Voronoi sites on the arena circle.
     :param evader: evader name or callable.
-    :param evader_training_scale: factor on the evader's max turn rate.
+    :param evader_training_scale: factor on the evader's max turn rate; with a mixture of conditions, one
+        factor per entry (``"0.5+1+1"`` beside ``"3+1+1"``).
     :param render_mode: ``None`` or ``"rgb_array"`` (renders arena 0 ... n-1 via ``get_images``).
     :param observation: ``"paper"`` (eq. 13), ``"standard"``, or one of the N-independent body-frame kinds
         ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``
@@ -53,7 +54,7 @@ class PursuitEvasionVecEnv(VecEnv):
         n_pursuers: int = 3,
         n_boundary_points: int = 64,
         evader: str | EvaderFn = "voronoi",
-        evader_training_scale: float = 1.0,
+        evader_training_scale: float | str | Sequence[float] = 1.0,
         render_mode: str | None = None,
         observation: str | None = None,
         **config_overrides: Any,

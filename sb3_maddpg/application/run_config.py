@@ -34,6 +34,7 @@ from pursuit_evasion.config import (
     ArenaConfig,
     make_config,
     parse_conditions,
+    parse_training_scales,
 )
 from pursuit_evasion.core import check_mixtures
 from pursuit_evasion.evaders import make_evader
@@ -243,6 +244,10 @@ def validate_env_kwargs(env_id: str, env_kwargs: Any, where: str) -> ArenaConfig
         raise ConfigError(f"{where}: env_kwargs.evader: {exc}") from None
     try:
         check_mixtures(conditions, evader, merged)
+    except ValueError as exc:
+        raise ConfigError(f"{where}: env_kwargs: {exc}") from None
+    try:
+        merged["evader_training_scale"] = parse_training_scales(merged.get("evader_training_scale", 1.0), conditions)[0]
     except ValueError as exc:
         raise ConfigError(f"{where}: env_kwargs: {exc}") from None
     render_mode = merged.pop("render_mode", None)
