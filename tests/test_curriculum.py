@@ -72,13 +72,16 @@ def test_schedule_holds_ramps_and_holds():
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"start_scale": 1.5}, r"start_scale 1.5: Input should be less than or equal to 1"),
-        ({"end_scale": 0}, r"end_scale 0: Input should be greater than 0"),
-        ({"start_scale": True}, r"start_scale True: Input should be a valid number"),
-        ({"end_scale": "0.5"}, r"end_scale '0.5': Input should be a valid number"),
-        ({"start_step": -1}, r"start_step -1: Input should be greater than or equal to 0"),
-        ({"end_step": 2.5}, r"end_step 2.5: Input should be a valid integer"),
-        ({"start_step": 10, "end_step": 10}, r"arguments: end_step \(10\) must be greater than start_step \(10\)$"),
+        ({"start_scale": 1.5}, r"start_scale: Input should be less than or equal to 1, got 1.5$"),
+        ({"end_scale": 0}, r"end_scale: Input should be greater than 0, got 0$"),
+        ({"start_scale": True}, r"start_scale: Input should be a valid number, got True$"),
+        ({"end_scale": "0.5"}, r"end_scale: Input should be a valid number, got '0.5'$"),
+        ({"start_step": -1}, r"start_step: Input should be greater than or equal to 0, got -1$"),
+        ({"end_step": 2.5}, r"end_step: Input should be a valid integer, got 2.5$"),
+        (
+            {"start_step": 10, "end_step": 10},
+            r"EvaderCurriculumCallback end_step \(10\) must be greater than start_step \(10\)$",
+        ),
     ],
 )
 def test_bad_curriculum_values_are_one_line_errors_naming_them(kwargs, message):
@@ -152,7 +155,7 @@ def test_yaml_callback_key_builds_the_curriculum_and_validation_refuses_bad_valu
     assert isinstance(callback, EvaderCurriculumCallback) and callback.schedule(1500) == 0.75
     # validation (what `train --dry-run` and `train` run before making the run directory) builds the callback
     bad = {**entry, "callback": [{CALLBACK: {**kwargs, "start_scale": 2}}]}
-    with pytest.raises(ConfigError, match=r"callback '.*EvaderCurriculumCallback': .*start_scale 2: Input should"):
+    with pytest.raises(ConfigError, match=r"callback '.*EvaderCurriculumCallback': .*start_scale: Input.*, got 2"):
         validate_entry("PursuitEvasion-Encircle-C3-v0", bad)
     missing = {**entry, "callback": [{CALLBACK: {"start_scale": 0.5}}]}
     with pytest.raises(ConfigError, match=r"does not take \{'start_scale': 0.5\}"):

@@ -23,6 +23,8 @@ from typing import Annotated, Self
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 from stable_baselines3.common.callbacks import BaseCallback
 
+from sb3_maddpg.common.validation import describe_validation_error
+
 __all__ = ["EvaderCurriculumCallback", "EvaderScaleSchedule"]
 
 #: The evader's turn-rate factor: ``ArenaConfig.evader_training_scale`` accepts (0, 1].
@@ -90,9 +92,7 @@ class EvaderCurriculumCallback(BaseCallback):
         except ValidationError as exc:
             error = exc.errors()[0]
             where = ".".join(str(part) for part in error["loc"])
-            value = f" {error['input']!r}" if where else ""
-            message = error["msg"].removeprefix("Value error, ")
-            raise ValueError(f"EvaderCurriculumCallback {where or 'arguments'}{value}: {message}") from None
+            raise ValueError(f"EvaderCurriculumCallback {describe_validation_error(error, where)}") from None
         self.scale: float | None = None
 
     def _apply(self) -> None:

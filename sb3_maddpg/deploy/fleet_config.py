@@ -18,6 +18,7 @@ from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, Strict, Vali
 
 from pursuit_evasion import ArenaConfig
 from pursuit_evasion.observations import OBSERVATION_KINDS
+from sb3_maddpg.common.validation import describe_validation_error
 from sb3_maddpg.deploy.clock import Clock
 from sb3_maddpg.deploy.drive import DriveLimits
 from sb3_maddpg.deploy.scaling import ScaleMap
@@ -342,18 +343,10 @@ def _accepted_keys(loc: tuple[int | str, ...]) -> list[str]:
 
 
 def _describe(error: Any) -> str:
-    """One validation error as ``location: what is wrong (got value)``."""
-    loc = _location(error["loc"])
-    kind = error["type"]
-    if kind == "missing":
-        return f"{loc}: field required"
-    if kind == "extra_forbidden":
-        key = error["loc"][-1]
-        return f"{loc}: unknown key {key!r}; accepted keys: {_accepted_keys(error['loc'])}"
-    message = error["msg"].removeprefix("Value error, ")
-    if kind in ("value_error", "assertion_error"):
-        return f"{loc}: {message}" if loc else message
-    return f"{loc}: {message}, got {error['input']!r}"
+    """One validation error as ``location: what is wrong (got value)``, with the fleet file's locations and, for an
+    unknown key, the keys accepted there."""
+    accepted = _accepted_keys(error["loc"]) if error["type"] == "extra_forbidden" else None
+    return describe_validation_error(error, _location(error["loc"]), accepted)
 
 
 def fleet_config_from_dict(data: Any, source: str | None = None, base_dir: Path | None = None) -> FleetConfig:
