@@ -124,7 +124,8 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
         (
             "PursuitEvasion-v0",
             {"action_noise": "gauss"},
-            r"action_noise must be an SB3 ActionNoise, None or one of \('ornstein-uhlenbeck', 'ou'\), got 'gauss'",
+            r"action_noise must be an SB3 ActionNoise, None or one of \('ornstein-uhlenbeck', 'ou', 'pink'\), "
+            r"got 'gauss'",
         ),
         ("PursuitEvasion-v0", {"normalize": True}, r"normalize: 'true' normalises the reward too"),
         ("PursuitEvasion-v0", {"policy": "CnnPolicy"}, r"policy must be one of \['MlpPolicy'\]"),

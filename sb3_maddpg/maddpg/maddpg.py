@@ -25,7 +25,7 @@ from stable_baselines3.common.utils import FloatSchedule, safe_mean, update_lear
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize, unwrap_vec_normalize
 
 from sb3_maddpg.common.buffers import MultiAgentReplayBuffer
-from sb3_maddpg.common.noise import paper_ou_noise
+from sb3_maddpg.common.noise import paper_ou_noise, pink_noise
 from sb3_maddpg.common.utils import multi_agent_dims
 from sb3_maddpg.maddpg.policies import (
     MADDPG_FORMAT_VERSION,
@@ -53,6 +53,8 @@ EPISODE_SECONDS_KEY = "episode_seconds"
 
 #: ``action_noise`` names that build the paper's Ornstein-Uhlenbeck noise (sigma 0.2, theta 0.15, Table 1).
 OU_NOISE_NAMES: tuple[str, ...] = ("ornstein-uhlenbeck", "ou")
+#: ``action_noise`` names: the paper's OU process, or pink noise of the same size (``pink_noise``).
+NOISE_NAMES: tuple[str, ...] = (*OU_NOISE_NAMES, "pink")
 
 
 def _check_number(name: str, value: Any, low: float, high: float = float("inf"), *, integer: bool = False) -> None:
@@ -108,8 +110,10 @@ class MADDPG(OffPolicyAlgorithm):
         steps were collected.
     :param action_noise: Exploration noise added to the scaled actions: ``"ornstein-uhlenbeck"`` (default: the
         paper's OU process, sigma 0.2 and theta 0.15, one process per action dimension and env, restarted
-        when that env's episode ends; see ``paper_ou_noise``), any SB3 ``ActionNoise`` sized ``N * act_dim``,
-        or ``None``.
+        when that env's episode ends; see ``paper_ou_noise``), ``"pink"`` (pink noise of the same standard
+        deviation, 0.38, held over up to 1000 steps, one process per action dimension and env, seeded by ``seed``
+        and restarted when that env's episode ends; see ``pink_noise``), any SB3 ``ActionNoise`` sized
+        ``N * act_dim``, or ``None``.
     :param replay_buffer_class: A ``MultiAgentReplayBuffer`` (the default when ``None``) or a subclass: it
         stores the per-agent rewards.
     :param replay_buffer_kwargs: Keyword arguments of the replay buffer.
@@ -192,9 +196,9 @@ class MADDPG(OffPolicyAlgorithm):
         device: th.device | str = "auto",
         _init_setup_model: bool = True,
     ) -> None:
-        if isinstance(action_noise, str) and action_noise not in OU_NOISE_NAMES:
+        if isinstance(action_noise, str) and action_noise not in NOISE_NAMES:
             raise ValueError(
-                f"action_noise must be an SB3 ActionNoise, None or one of {OU_NOISE_NAMES}, got {action_noise!r}"
+                f"action_noise must be an SB3 ActionNoise, None or one of {NOISE_NAMES}, got {action_noise!r}"
             )
         if action_noise is not None and not isinstance(action_noise, str | ActionNoise):
             raise ValueError(f"action_noise must be an SB3 ActionNoise, None or a name, got {action_noise!r}")
@@ -329,7 +333,9 @@ class MADDPG(OffPolicyAlgorithm):
             th.set_flush_denormal(True)
         if self.replay_buffer_class is None:
             self.replay_buffer_class = MultiAgentReplayBuffer
-        if isinstance(self.action_noise, str):
+        if self.action_noise == "pink":
+            self.action_noise = pink_noise(self.n_agents * self.agent_act_dim, self.n_envs, self.seed)
+        elif isinstance(self.action_noise, str):
             self.action_noise = paper_ou_noise(self.n_agents * self.agent_act_dim)
         super()._setup_model()
         self.critic_lr_schedule = (

@@ -1,0 +1,91 @@
+"""``action_noise="pink"``: independent seeded processes per env, restarted per env, of the OU process's size but
+correlated over seconds; inside MADDPG a seeded run repeats itself and a saved model keeps its noise."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from stable_baselines3.common.noise import VectorizedActionNoise
+
+from pursuit_evasion import PursuitEvasionVecEnv
+from sb3_maddpg import MADDPG
+from sb3_maddpg.common.noise import PAPER_OU_STATIONARY_STD, paper_ou_noise, pink_noise
+
+
+def _draw(noise, steps):
+    return np.array([noise() for _ in range(steps)])
+
+
+def _autocorrelation(x, lag):
+    x = x - x.mean(axis=0)
+    return float(np.mean(x[lag:] * x[:-lag]) / np.mean(x * x))
+
+
+def test_the_envs_get_independent_processes_that_a_seed_repeats():
+    noise = pink_noise(action_dim=3, n_envs=4, seed=7)
+    assert isinstance(noise, VectorizedActionNoise)
+    draws = _draw(noise, 50)  # [steps, envs, action_dim]
+    assert draws.shape == (50, 4, 3)
+    assert not np.allclose(draws[:, 0], draws[:, 1])  # not deep copies of one generator
+    np.testing.assert_array_equal(draws, _draw(pink_noise(action_dim=3, n_envs=4, seed=7), 50))
+    assert not np.allclose(draws, _draw(pink_noise(action_dim=3, n_envs=4, seed=8), 50))
+
+
+def test_it_has_the_ou_processs_size_but_holds_its_deviations_for_seconds():
+    # SB3's OU process draws from numpy's global generator
+    rng_state = np.random.get_state()  # noqa: NPY002
+    np.random.seed(0)  # noqa: NPY002
+    ou_draws = _draw(paper_ou_noise(3), 20_000)
+    np.random.set_state(rng_state)  # noqa: NPY002
+    pink = pink_noise(action_dim=3, n_envs=1, seed=0)
+    pink_draws = _draw(pink, 20_000)
+    assert pytest.approx(0.3797, abs=1e-4) == PAPER_OU_STATIONARY_STD
+    assert ou_draws.std() == pytest.approx(PAPER_OU_STATIONARY_STD, rel=0.05)
+    assert pink_draws.std() == pytest.approx(PAPER_OU_STATIONARY_STD, rel=0.05)
+    # 30 steps = 3 s: the OU process has forgotten (0.85^30 = 0.008), pink noise has not
+    assert abs(_autocorrelation(ou_draws, 30)) < 0.05
+    assert _autocorrelation(pink_draws, 30) > 0.15
+
+
+def test_a_reset_restarts_only_that_envs_sequence():
+    noise = pink_noise(action_dim=2, n_envs=2, seed=1)
+    fresh = pink_noise(action_dim=2, n_envs=2, seed=1)
+    _draw(noise, 10)
+    noise.reset([0])
+    # env 1 continues its sequence: its next draw is the fresh process's 11th
+    expected = _draw(fresh, 11)[-1, 1]
+    np.testing.assert_array_equal(noise()[1], expected)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"action_dim": 0}, r"action_dim must be an int >= 1, got 0"),
+        ({"n_envs": 2.0}, r"n_envs must be an int >= 1, got 2.0"),
+        ({"seq_len": 1}, r"seq_len must be an int >= 2, got 1"),
+        ({"sigma": float("nan")}, r"pink noise sigma must be a finite number >= 0, got nan"),
+    ],
+)
+def test_bad_values_are_named(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        pink_noise(**{"action_dim": 3, "n_envs": 2, "seed": 0, **kwargs})
+
+
+def _model(seed):
+    env = PursuitEvasionVecEnv(n_envs=2, seed=seed, condition=1, reward="standard", observation="standard")
+    return MADDPG("MlpPolicy", env, action_noise="pink", learning_starts=50, batch_size=32, buffer_size=1000, seed=seed)
+
+
+def test_maddpg_builds_it_from_its_name_and_a_seeded_run_repeats_itself(tmp_path):
+    model = _model(seed=3)
+    assert isinstance(model.action_noise, VectorizedActionNoise) and len(model.action_noise.noises) == 2
+    model.learn(200)
+    again = _model(seed=3)
+    again.learn(200)
+    np.testing.assert_array_equal(model.replay_buffer.actions[:200], again.replay_buffer.actions[:200])
+    other = _model(seed=4)
+    other.learn(200)
+    assert not np.allclose(model.replay_buffer.actions[:200], other.replay_buffer.actions[:200])
+    model.save(tmp_path / "m.zip")
+    loaded = MADDPG.load(tmp_path / "m.zip")
+    np.testing.assert_array_equal(loaded.action_noise(), model.action_noise())
