@@ -2,7 +2,8 @@
 full-strength evader first reaches the paper's 93.2% (Table 3, condition 3).
 
 For each seed the script trains ``CONFIG`` with ``sb3-maddpg train``'s own machinery (``--eval-freq`` env steps
-between evaluations, 100 episodes each) and reads the run's summary.csv: the first evaluation at or above the
+between condition-3 evaluations, 100 episodes each), stops the run at the first evaluation that reaches the target
+(``--stop-at-capture``; nothing after it is timed) and reads the run's summary.csv: the first evaluation at or above the
 target gives the wall minutes (training and the evaluations before it, as a user waits for them), the env steps
 and the gradient steps. ``--from-runs`` reads existing run directories instead of training (the study's runs).
 It prints one line per seed and the median.
@@ -100,7 +101,13 @@ def main() -> None:
         for seed in args.seeds:
             run_dir = Path(args.runs_root) / f"{Path(args.config).stem}-s{seed}"
             options = TrainOptions(
-                config=args.config, seed=seed, run_dir=str(run_dir), eval_freq=args.eval_freq, eval_episodes=100
+                config=args.config,
+                seed=seed,
+                run_dir=str(run_dir),
+                eval_freq=args.eval_freq,
+                eval_episodes=100,
+                eval_conditions=[3],
+                stop_at_capture_rate=args.target,  # what follows the target is not timed
             )
             start_training(options)
             run_dirs.append(run_dir)

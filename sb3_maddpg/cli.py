@@ -83,6 +83,13 @@ def _add_train(subparsers: Any) -> None:
         "highest lowest capture rate among them, then the shortest mean time to capture",
     )
     parser.add_argument(
+        "--stop-at-capture",
+        type=_non_negative_float,
+        metavar="RATE",
+        help="stop at the first evaluation whose capture rate (first evaluation condition) is at least RATE, in "
+        "[0, 1] (e.g. 0.932, Table 3's 93.2%%); default: train the whole budget",
+    )
+    parser.add_argument(
         "--save-freq", type=_non_negative_int, help="env steps between checkpoints (default: see docs; 0: only at end)"
     )
     parser.add_argument(
@@ -307,6 +314,7 @@ def run_train(args: argparse.Namespace) -> int:
     from sb3_maddpg.application.training import (
         TrainOptions,
         check_eval_conditions,
+        check_stop_at_capture_rate,
         default_eval_freq,
         default_save_freq,
         eval_conditions,
@@ -324,11 +332,12 @@ def run_train(args: argparse.Namespace) -> int:
             return _fail("train", "give either CONFIG or --resume RUN_DIR (the run's config.yml is used)")
         fixed = (("--n-envs", args.n_envs), ("--run-dir", args.run_dir), ("--eval-condition", args.eval_condition))
         ignored = [flag for flag, value in fixed if value]
+        ignored += ["--stop-at-capture"] if args.stop_at_capture is not None else []
         if ignored:
             return _fail(
                 "train",
-                f"{', '.join(ignored)} cannot change when resuming (the replay buffer and the run's best model fix "
-                "them)",
+                f"{', '.join(ignored)} cannot change when resuming (the replay buffer, the run's best model and "
+                "run.json fix them)",
             )
         print(f"resuming {args.resume}", flush=True)
         result = resume_training(args.resume, args.n_timesteps, progress, args.verbose, argv)
@@ -337,6 +346,7 @@ def run_train(args: argparse.Namespace) -> int:
             return _fail("train", "give a CONFIG (zoo-format YAML, e.g. zoo_configs/quick.yml) or --resume RUN_DIR")
         if args.dry_run:
             check_eval_conditions(args.eval_condition)
+            check_stop_at_capture_rate(args.stop_at_capture)
             overrides = {"n_timesteps": args.n_timesteps, "n_envs": args.n_envs}
             run_config = load_run_config(args.config, args.env_id, overrides)
             name = args.name or f"{run_config.env_id}-seed{args.seed}"
@@ -365,6 +375,7 @@ def run_train(args: argparse.Namespace) -> int:
             eval_freq=args.eval_freq,
             eval_episodes=args.eval_episodes,
             eval_conditions=args.eval_condition,
+            stop_at_capture_rate=args.stop_at_capture,
             save_freq=args.save_freq,
             save_interval_s=args.save_interval_s,
             progress_bar=progress,

@@ -72,6 +72,7 @@ ARGUMENT_CASES: list[tuple[list[str], tuple[str, ...]]] = [
         (["train", "c.yml", "--save-interval-s", value], ("--save-interval-s", value))
         for value in ("-1", "nan", "inf", "soon")
     ],
+    *[(["train", "c.yml", "--stop-at-capture", value], ("--stop-at-capture", value)) for value in ("-0.5", "x")],
     (["train", "c.yml", "--verbose", "3"], ("--verbose", "3")),
     *[
         (["evaluate", "--policy", "encircle", flag, value], (flag, value))

@@ -68,3 +68,26 @@ def test_a_run_evaluated_in_several_conditions_is_read_in_condition_3(tmp_path):
     )
     result = _module().time_to_result(run, 0.932)
     assert result["reached"] and result["env_steps"] == 75000 and result["capture_rate"] == 0.94
+
+
+def test_the_script_trains_each_seed_until_the_target_and_stops_there(tmp_path):
+    """The training path, CI-sized: a tiny config, a target of 0 (the first evaluation reaches it)."""
+    import json
+    import subprocess
+    import sys
+
+    import yaml
+    from test_run_continuity import ENV_ID, TINY
+
+    config = tmp_path / "tiny.yml"
+    config.write_text(yaml.safe_dump({ENV_ID: {**TINY, "n_timesteps": 240}}))
+    command = [sys.executable, str(SCRIPT), str(config), "--seeds", "0", "1", "--eval-freq", "80", "--target", "0"]
+    out = subprocess.run(
+        [*command, "--runs-root", str(tmp_path / "runs")], capture_output=True, text=True, check=True, timeout=600
+    ).stdout
+    results = [json.loads(line) for line in out.splitlines() if line.startswith("{")]
+    assert [r["reached"] for r in results] == [True, True] and [r["env_steps"] for r in results] == [80, 80]
+    assert "target 0.0% reached in 2 of 2 runs" in out
+    for seed in (0, 1):  # each run stopped at its first evaluation, in condition 3
+        run = json.loads((tmp_path / "runs" / f"tiny-s{seed}" / "run.json").read_text())
+        assert run["eval_conditions"] == [3] and run["sessions"][-1]["stopped_at_capture_rate"] == 80

@@ -52,9 +52,11 @@ def test_a_reset_restarts_only_that_envs_sequence():
     fresh = pink_noise(action_dim=2, n_envs=2, seed=1)
     _draw(noise, 10)
     noise.reset([0])
-    # env 1 continues its sequence: its next draw is the fresh process's 11th
-    expected = _draw(fresh, 11)[-1, 1]
-    np.testing.assert_array_equal(noise()[1], expected)
+    after = noise()
+    continued = _draw(fresh, 11)[-1]
+    # env 1 continues its sequence (its next draw is the fresh process's 11th); env 0 starts a new one
+    np.testing.assert_array_equal(after[1], continued[1])
+    assert not np.allclose(after[0], continued[0])
 
 
 @pytest.mark.parametrize(
@@ -64,6 +66,7 @@ def test_a_reset_restarts_only_that_envs_sequence():
         ({"n_envs": 2.0}, r"n_envs must be an int >= 1, got 2.0"),
         ({"seq_len": 1}, r"seq_len must be an int >= 2, got 1"),
         ({"sigma": float("nan")}, r"pink noise sigma must be a finite number >= 0, got nan"),
+        ({"seed": -1}, r"pink noise seed must be None or an int >= 0, got -1"),
     ],
 )
 def test_bad_values_are_named(kwargs, message):
@@ -89,3 +92,39 @@ def test_maddpg_builds_it_from_its_name_and_a_seeded_run_repeats_itself(tmp_path
     model.save(tmp_path / "m.zip")
     loaded = MADDPG.load(tmp_path / "m.zip")
     np.testing.assert_array_equal(loaded.action_noise(), model.action_noise())
+
+
+def test_a_model_loaded_into_more_envs_gets_one_independent_process_per_env(tmp_path):
+    env = PursuitEvasionVecEnv(n_envs=1, seed=0, condition=1, reward="standard", observation="standard")
+    model = MADDPG("MlpPolicy", env, action_noise="pink", learning_starts=10, batch_size=16, buffer_size=500, seed=0)
+    model.save(tmp_path / "m.zip")
+    wider = PursuitEvasionVecEnv(n_envs=3, seed=0, condition=1, reward="standard", observation="standard")
+    loaded = MADDPG.load(tmp_path / "m.zip", env=wider)
+    loaded.learn(30)
+    assert len(loaded.action_noise.noises) == 3
+    draws = _draw(loaded.action_noise, 20)
+    assert not np.allclose(draws[:, 0], draws[:, 1]) and not np.allclose(draws[:, 1], draws[:, 2])
+
+
+def test_a_new_seed_draws_the_next_sequences_from_new_generators():
+    model = _model(seed=3)
+    before = [process.gen.rng.bit_generator.state for process in model.action_noise.noises]
+    model.set_random_seed(11)
+    after = [process.gen.rng.bit_generator.state for process in model.action_noise.noises]
+    assert before != after
+    model.action_noise.reset()
+    again = _model(seed=3)
+    again.set_random_seed(11)
+    again.action_noise.reset()
+    np.testing.assert_array_equal(_draw(model.action_noise, 5), _draw(again.action_noise, 5))
+
+
+def test_every_episode_of_an_env_gets_a_new_sequence():
+    model = _model(seed=3)
+    noise = model.action_noise
+    episodes = []
+    for _ in range(4):
+        episodes.append(_draw(noise, 5))
+        noise.reset()
+    # no episode repeats another: the seeding in _setup_model does not restart the generators under way
+    assert all(not np.allclose(episodes[i], episodes[j]) for i in range(4) for j in range(i))

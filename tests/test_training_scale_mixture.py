@@ -98,3 +98,30 @@ def test_parse_training_scales_reads_every_form():
     assert parse_training_scales(1, (3,)) == (1.0,)
     assert parse_training_scales("0.5+1+1", (3, 1, 1)) == (0.5, 1.0, 1.0)
     assert parse_training_scales([0.25, 1], (3, 1)) == (0.25, 1.0)
+
+
+def test_an_evader_mixture_must_meet_every_condition_at_its_scale():
+    # arena b: evader b mod 2, entry b mod 4: voronoi only meets entries 0 and 2 (both at 0.5), flee 1 and 3 (1.0)
+    with pytest.raises(ValueError, match=r"never run voronoi with condition 3 at scale 1, .*flee with condition 3 at"):
+        PursuitEvasionVecEnv(n_envs=4, condition="3+3+1+1", evader="voronoi+flee", evader_training_scale="0.5+1+0.5+1")
+    # the same sizes without the scales meet every condition
+    PursuitEvasionVecEnv(n_envs=4, condition="3+3+1+1", evader="voronoi+flee")
+
+
+def test_a_curriculum_beside_a_mixture_of_scales_is_refused_by_the_yaml_validation():
+    from sb3_maddpg.application.run_config import validate_entry
+
+    entry = {
+        "n_timesteps": 1000,
+        "n_envs": 3,
+        "env_kwargs": {"condition": "3+1+1", "evader_training_scale": "0.5+1+1"},
+        "callback": [{"sb3_maddpg.application.curriculum.EvaderCurriculumCallback": {"start_step": 0, "end_step": 10}}],
+    }
+    with pytest.raises(ConfigError, match=r"EvaderCurriculumCallback sets one evader_training_scale in every arena"):
+        validate_entry("PursuitEvasion-Encircle-C3-v0", entry)
+    validate_entry("PursuitEvasion-Encircle-C3-v0", {**entry, "env_kwargs": {"condition": "3+1+1"}})
+
+
+def test_numpy_scales_are_read_as_numbers():
+    assert parse_training_scales(np.array([0.5, 1.0, 1.0]), (3, 1, 1)) == (0.5, 1.0, 1.0)
+    assert parse_training_scales(np.float64(0.5), None) == (0.5,)

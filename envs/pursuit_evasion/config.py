@@ -68,6 +68,8 @@ def parse_training_scales(scale: Any, conditions: tuple[int, ...] | None) -> tup
             parts = [scale]
     elif isinstance(scale, list | tuple):
         parts = list(scale)
+    elif hasattr(scale, "tolist") and hasattr(scale, "ndim"):  # a numpy array or scalar
+        parts = scale.tolist() if scale.ndim else [scale.item()]
     else:
         parts = [scale]
     bad = [

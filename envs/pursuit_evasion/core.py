@@ -327,11 +327,17 @@ class PursuitEvasionSimulator:
         }
 
 
-def check_mixtures(conditions: Sequence[int], evader: str | EvaderFn, overrides: Mapping[str, Any]) -> None:
+def check_mixtures(
+    conditions: Sequence[int],
+    evader: str | EvaderFn,
+    overrides: Mapping[str, Any],
+    training_scales: Sequence[float] | None = None,
+) -> None:
     """Refuse what a mixture of conditions (arena ``b`` runs condition ``b mod k``) cannot honour: an override of
     the evader speed or turn rate (each arena's comes from its condition), or an evader mixture whose size shares a
     factor with it (both give arena ``b`` their member ``b mod k``, so with sizes 2 and 2 some evader would never
-    meet some condition). The one check behind :func:`make_simulator` and the YAML validation."""
+    meet some condition, or some condition's training scale with ``training_scales``, one per entry). The one check
+    behind :func:`make_simulator` and the YAML validation."""
     if len(conditions) < 2:
         return
     mixture = "+".join(map(str, conditions))
@@ -340,11 +346,17 @@ def check_mixtures(conditions: Sequence[int], evader: str | EvaderFn, overrides:
         raise ValueError(f"the mixture of conditions '{mixture}' sets the evader's speed and turn rate; drop {fixed}")
     evaders = evader.split("+") if isinstance(evader, str) else [evader]
     n_evaders, k = len(evaders), len(conditions)
-    # arena b runs evader b mod n_evaders and condition entry b mod k: the pairs that occur in one full cycle
-    met = {(b % n_evaders, conditions[b % k]) for b in range(math.lcm(n_evaders, k))}
-    never = [(evaders[e], c) for e in range(n_evaders) for c in dict.fromkeys(conditions) if (e, c) not in met]
+    scaled = training_scales is not None and len(training_scales) == k
+    # what an arena of entry j trains in: its condition, and its scale when the entries have their own
+    kinds = [(conditions[j], training_scales[j] if scaled else None) for j in range(k)]
+    # arena b runs evader b mod n_evaders and entry b mod k: the pairs that occur in one full cycle
+    met = {(b % n_evaders, kinds[b % k]) for b in range(math.lcm(n_evaders, k))}
+    never = [(evaders[e], kind) for e in range(n_evaders) for kind in dict.fromkeys(kinds) if (e, kind) not in met]
     if never:
-        pairs = ", ".join(f"{name} with condition {c}" for name, c in never)
+        pairs = ", ".join(
+            f"{name} with condition {c}" + ("" if scale is None else f" at scale {scale:g}")
+            for name, (c, scale) in never
+        )
         raise ValueError(
             f"evader {evader!r} ({n_evaders} evaders) and condition '{mixture}' ({k} entries) never run {pairs}: "
             f"arena b runs evader b mod {n_evaders} and condition entry b mod {k}; use sizes without a common factor"
@@ -369,9 +381,9 @@ def make_simulator(
     :func:`~pursuit_evasion.config.parse_training_scales`)."""
     conditions = None if condition is None else parse_conditions(condition)
     mixed = conditions is not None and len(conditions) > 1
-    if conditions is not None:
-        check_mixtures(conditions, evader, config_overrides)
     scales = parse_training_scales(evader_training_scale, conditions)
+    if conditions is not None:
+        check_mixtures(conditions, evader, config_overrides, scales)
     config = make_config(
         None if conditions is None else conditions[0],
         n_pursuers=n_pursuers,

@@ -236,7 +236,8 @@ class PursuitEvasionVecEnv(VecEnv):
         if method_name == "render":
             return list(self.get_images())
         if method_name == "set_evader_training_scale":
-            # One simulator holds every arena: a per-arena scale is not supported, so indices must be all of them.
+            # One simulator holds every arena and the setter sets them all (per-condition scales are given at
+            # construction), so indices must be all of them.
             if self._indices(indices) != list(range(self.num_envs)):
                 raise ValueError(f"set_evader_training_scale applies to every arena at once, got indices={indices!r}")
             self.set_evader_training_scale(*method_args, **method_kwargs)

@@ -70,7 +70,8 @@ class EvaderCurriculumCallback(BaseCallback):
     :param start_step: env steps at which the factor starts to move.
     :param end_step: env steps at which it reaches ``end_scale``.
     :param start_scale: factor until ``start_step``, in (0, 1] (the paper's curriculum: 0.5); a run's
-        ``env_kwargs.evader_training_scale`` should be the same (a warning says when it is not).
+        ``env_kwargs.evader_training_scale`` should be the same (a warning says when it is not, and when the env
+        trains each condition at its own scale, which the curriculum replaces; the YAML validation refuses that).
     :param end_scale: factor from ``end_step`` on, in (0, 1] (the evaluation evader: 1.0).
     :param verbose: SB3's verbosity.
     :raises ValueError: one line naming the bad value.
@@ -103,6 +104,13 @@ class EvaderCurriculumCallback(BaseCallback):
         self.logger.record("train/evader_training_scale", scale)
 
     def _on_training_start(self) -> None:
+        simulator = getattr(self.training_env.unwrapped, "simulator", None)
+        if getattr(simulator, "training_scales", None) is not None:
+            warnings.warn(
+                f"the env trains each condition at its own scale {list(simulator.training_scales)}; the curriculum "
+                "sets one scale in every arena",
+                stacklevel=2,
+            )
         if self.num_timesteps == 0:
             (config,) = self.training_env.get_attr("config", indices=[0])
             if config.evader_training_scale != self.schedule.start_scale:

@@ -243,13 +243,11 @@ def validate_env_kwargs(env_id: str, env_kwargs: Any, where: str) -> ArenaConfig
     except ValueError as exc:
         raise ConfigError(f"{where}: env_kwargs.evader: {exc}") from None
     try:
-        check_mixtures(conditions, evader, merged)
+        scales = parse_training_scales(merged.get("evader_training_scale", 1.0), conditions)
+        check_mixtures(conditions, evader, merged, scales)
     except ValueError as exc:
         raise ConfigError(f"{where}: env_kwargs: {exc}") from None
-    try:
-        merged["evader_training_scale"] = parse_training_scales(merged.get("evader_training_scale", 1.0), conditions)[0]
-    except ValueError as exc:
-        raise ConfigError(f"{where}: env_kwargs: {exc}") from None
+    merged["evader_training_scale"] = scales[0]
     render_mode = merged.pop("render_mode", None)
     if render_mode not in RENDER_MODES:
         raise ConfigError(f"{where}: env_kwargs.render_mode must be one of {list(RENDER_MODES)}, got {render_mode!r}")
@@ -298,6 +296,19 @@ def _validate_callback(value: Any, where: str) -> None:
                 f"got {item!r}"
             )
         check_callback_kwargs(item, where)
+
+
+def _check_curriculum_without_scale_mixture(entry: Mapping[str, Any], where: str) -> None:
+    """An evader curriculum sets one scale in every arena, so it cannot keep a mixture of training scales."""
+    scale = (entry.get("env_kwargs") or {}).get("evader_training_scale")
+    mixed = isinstance(scale, list | tuple) and len(scale) > 1 or isinstance(scale, str) and "+" in scale
+    items = entry["callback"] if isinstance(entry["callback"], list) else [entry["callback"]]
+    names = [next(iter(item)) if isinstance(item, dict) else item for item in items]
+    if mixed and any(str(name).endswith(".EvaderCurriculumCallback") for name in names):
+        raise ConfigError(
+            f"{where}: EvaderCurriculumCallback sets one evader_training_scale in every arena, so it would replace "
+            f"the mixture {scale!r}; give one scale, or drop the curriculum"
+        )
 
 
 def _validate_policy(value: Any, where: str) -> None:
@@ -391,6 +402,7 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
             raise ConfigError(f"{where}: noise_std needs noise_type, one of {list(NOISE_TYPES)}")
     if entry.get("callback") is not None:
         _validate_callback(entry["callback"], where)
+        _check_curriculum_without_scale_mixture(entry, where)
     fit = None
     if is_pursuit_evasion_id(env_id):  # the memory budget first: it names what is too big before torch allocates
         fit = _scenario_fit(env_id, entry, validate_env_kwargs(env_id, entry.get("env_kwargs"), where), where)

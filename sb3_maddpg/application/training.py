@@ -70,6 +70,7 @@ __all__ = [
     "TrainOptions",
     "TrainResult",
     "check_eval_conditions",
+    "check_stop_at_capture_rate",
     "default_eval_freq",
     "default_save_freq",
     "eval_conditions",
@@ -138,6 +139,8 @@ class TrainOptions:
     :param eval_conditions: the conditions of every evaluation (``None``: the first of the training mixture). The
         first gives ``summary.csv``'s ``eval_*`` columns; the best model is the one whose lowest capture rate among
         them is highest, then whose mean of their mean times to capture is shortest.
+    :param stop_at_capture_rate: stop training at the first evaluation whose capture rate (in the first of
+        ``eval_conditions``) is at least this, in [0, 1] (``None``: train the whole budget); a resumed run keeps it.
     :param save_freq: env steps between checkpoints (``None``: :func:`default_save_freq`; 0 disables).
     :param save_interval_s: seconds of training between checkpoints (0 disables), besides ``save_freq``.
     :param progress_bar: show SB3's progress bar.
@@ -157,6 +160,7 @@ class TrainOptions:
     eval_freq: int | None = None
     eval_episodes: int = 50
     eval_conditions: Sequence[int] | None = None
+    stop_at_capture_rate: float | None = None
     save_freq: int | None = None
     save_interval_s: float = DEFAULT_SAVE_INTERVAL_S
     progress_bar: bool = False
@@ -277,6 +281,14 @@ def check_eval_conditions(conditions: Any, name: str = "--eval-condition") -> No
     if not valid or len(set(conditions)) != len(conditions):
         shown = list(conditions) if isinstance(conditions, list | tuple) else conditions
         raise ConfigError(f"{name} must be distinct conditions among 1, 2, 3, got {shown!r}")
+
+
+def check_stop_at_capture_rate(rate: Any, name: str = "--stop-at-capture") -> None:
+    """Refuse a stopping capture rate that is not a number in [0, 1] (``None`` passes)."""
+    if rate is None:
+        return
+    if not (isinstance(rate, int | float) and not isinstance(rate, bool) and 0.0 <= rate <= 1.0):
+        raise ConfigError(f"{name} must be a capture rate in [0, 1] (0.932: Table 3's 93.2%), got {rate!r}")
 
 
 def attach_warmup_policy(model: Any, run_config: RunConfig) -> None:
@@ -412,6 +424,8 @@ def _callback_classes() -> tuple[type, type, type]:
         :param n_episodes: episodes per evaluation.
         :param seed: seed of the evaluation starts (the same every time).
         :param best: the best evaluation so far (from ``best.json`` when resuming).
+        :param stop_at: stop training after an evaluation whose first condition's capture rate is at least this
+            (``None``: never); the step is kept in ``stopped_at``.
         """
 
         def __init__(
@@ -424,9 +438,12 @@ def _callback_classes() -> tuple[type, type, type]:
             n_episodes: int,
             seed: int,
             best: dict[str, Any] | None = None,
+            stop_at: float | None = None,
         ) -> None:
             super().__init__()
             self.run_dir = run_dir
+            self.stop_at = stop_at
+            self.stopped_at: int | None = None
             self.configs = configs
             self.reward = reward
             self.evader = evader
@@ -445,7 +462,15 @@ def _callback_classes() -> tuple[type, type, type]:
         def _on_step(self) -> bool:
             if self.num_timesteps >= self.next_eval:
                 self.next_eval = (self.num_timesteps // self.eval_freq + 1) * self.eval_freq
-                self.evaluate()
+                first = next(iter(self.evaluate().values()))
+                if self.stop_at is not None and first.capture_rate >= self.stop_at:
+                    self.stopped_at = self.num_timesteps
+                    print(
+                        f"stopping: capture rate {100 * first.capture_rate:.1f}% >= {100 * self.stop_at:.1f}% "
+                        f"at {self.num_timesteps} steps",
+                        flush=True,
+                    )
+                    return False
             return True
 
         def _on_training_end(self) -> None:
@@ -807,7 +832,15 @@ def _learn(
         _, reward, evader = next(iter(scenarios.values()))
         configs = {c: config for c, (config, _, _) in scenarios.items()}
         eval_cb = eval_cb_class(
-            run_dir, configs, reward, evader, run["eval_freq"], run["eval_episodes"], run["eval_seed"], best
+            run_dir,
+            configs,
+            reward,
+            evader,
+            run["eval_freq"],
+            run["eval_episodes"],
+            run["eval_seed"],
+            best,
+            run.get("stop_at_capture_rate"),
         )
         callbacks.append(eval_cb)
     save_interval_s = float(run.get("save_interval_s", DEFAULT_SAVE_INTERVAL_S))
@@ -836,6 +869,8 @@ def _learn(
         {"ended": dt.datetime.now().isoformat(timespec="seconds"), "num_timesteps": checkpoint.steps}
     )
     run["sessions"][-1]["status"] = "interrupted" if interrupted else "finished"
+    if eval_cb is not None and eval_cb.stopped_at is not None:
+        run["sessions"][-1]["stopped_at_capture_rate"] = eval_cb.stopped_at
     _write_run_json(run_dir, run)
     model.env.close()
     return TrainResult(run_dir, checkpoint.steps, interrupted, final, eval_cb.best if eval_cb else best)
@@ -874,6 +909,7 @@ def start_training(options: TrainOptions) -> TrainResult:
     _check_int("--eval-episodes", options.eval_episodes, 1)
     _check_int("--save-freq", options.save_freq, 0)
     check_eval_conditions(options.eval_conditions)
+    check_stop_at_capture_rate(options.stop_at_capture_rate)
     if not (isinstance(options.save_interval_s, int | float) and 0 <= options.save_interval_s < float("inf")):
         raise ConfigError(f"--save-interval-s must be a finite number >= 0, got {options.save_interval_s!r}")
     device = resolve_device(options.device)
@@ -893,6 +929,7 @@ def start_training(options: TrainOptions) -> TrainResult:
         "eval_episodes": options.eval_episodes,
         "eval_seed": options.seed,
         "eval_conditions": list(options.eval_conditions or eval_conditions({}, run_config)),
+        "stop_at_capture_rate": options.stop_at_capture_rate,
         "save_freq": default_save_freq(n) if options.save_freq is None else options.save_freq,
         "save_interval_s": options.save_interval_s,
         "device": options.device,
@@ -936,6 +973,7 @@ def read_run_json(run_dir: str | Path) -> dict[str, Any]:
         if not isinstance(run.get(key), kind):
             raise ConfigError(f"{path}: {key} must be {kind.__name__}, got {run.get(key)!r}")
     check_eval_conditions(run.get("eval_conditions"), f"{path}: eval_conditions")
+    check_stop_at_capture_rate(run.get("stop_at_capture_rate"), f"{path}: stop_at_capture_rate")
     return run
 
 

@@ -81,6 +81,8 @@ def pink_noise(
     :param seq_len: steps of one sequence (default 1000).
     :return: the noise, in the scaled action units ``[-1, 1]``.
     """
+    if seed is not None and (not isinstance(seed, int | np.integer) or isinstance(seed, bool) or seed < 0):
+        raise ValueError(f"pink noise seed must be None or an int >= 0, got {seed!r}")
     for name, value, low in (("action_dim", action_dim, 1), ("n_envs", n_envs, 1), ("seq_len", seq_len, 2)):
         if not isinstance(value, int | np.integer) or isinstance(value, bool) or value < low:
             raise ValueError(f"{name} must be an int >= {low}, got {value!r}")
@@ -93,3 +95,20 @@ def pink_noise(
     vectorized = VectorizedActionNoise(noises[0], int(n_envs))
     vectorized.noises = noises
     return vectorized
+
+
+def pink_processes(noise: object) -> list[EpisodicPinkNoise] | None:
+    """The per-env processes of a noise :func:`pink_noise` built (one for a single env), or ``None`` for any other
+    noise."""
+    if isinstance(noise, EpisodicPinkNoise):
+        return [noise]
+    if isinstance(noise, VectorizedActionNoise) and all(isinstance(n, EpisodicPinkNoise) for n in noise.noises):
+        return list(noise.noises)
+    return None
+
+
+def reseed_pink_noise(noise: object, seed: int) -> None:
+    """Draw a pink noise's next sequences from generators seeded by ``(seed, env index)`` (a resumed session's own
+    seed: a continuation, not a replay); the sequences under way play on. Any other noise is left alone."""
+    for i, process in enumerate(pink_processes(noise) or []):
+        process.gen.rng = np.random.default_rng([int(seed), i])

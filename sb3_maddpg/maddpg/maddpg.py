@@ -25,7 +25,7 @@ from stable_baselines3.common.utils import FloatSchedule, safe_mean, update_lear
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize, unwrap_vec_normalize
 
 from sb3_maddpg.common.buffers import MultiAgentReplayBuffer
-from sb3_maddpg.common.noise import paper_ou_noise, pink_noise
+from sb3_maddpg.common.noise import paper_ou_noise, pink_noise, pink_processes, reseed_pink_noise
 from sb3_maddpg.common.utils import multi_agent_dims
 from sb3_maddpg.maddpg.policies import (
     MADDPG_FORMAT_VERSION,
@@ -333,11 +333,11 @@ class MADDPG(OffPolicyAlgorithm):
             th.set_flush_denormal(True)
         if self.replay_buffer_class is None:
             self.replay_buffer_class = MultiAgentReplayBuffer
-        if self.action_noise == "pink":
-            self.action_noise = pink_noise(self.n_agents * self.agent_act_dim, self.n_envs, self.seed)
-        elif isinstance(self.action_noise, str):
+        if isinstance(self.action_noise, str) and self.action_noise != "pink":
             self.action_noise = paper_ou_noise(self.n_agents * self.agent_act_dim)
-        super()._setup_model()
+        super()._setup_model()  # seeds numpy, torch ... (set_random_seed)
+        if self.action_noise == "pink":  # after the seeding, which would restart its generators
+            self.action_noise = pink_noise(self.n_agents * self.agent_act_dim, self.n_envs, self.seed)
         self.critic_lr_schedule = (
             self.lr_schedule if self.critic_learning_rate is None else FloatSchedule(self.critic_learning_rate)
         )
@@ -525,6 +525,13 @@ class MADDPG(OffPolicyAlgorithm):
             for i in range(self.n_agents):
                 self.logger.record(f"train/actor_loss_{i}", actor_mean[i])
 
+    def set_random_seed(self, seed: int | None = None) -> None:
+        """SB3's seeding (python, numpy, torch, the action space), and a pink noise's generators: SB3's OU process
+        draws from numpy's global generator, pink noise from its own."""
+        super().set_random_seed(seed)
+        if seed is not None:
+            reseed_pink_noise(self.action_noise, seed)
+
     def _setup_learn(
         self,
         total_timesteps: int,
@@ -534,6 +541,11 @@ class MADDPG(OffPolicyAlgorithm):
         progress_bar: bool = False,
     ) -> tuple[int, BaseCallback]:
         self._check_vec_normalize()
+        processes = pink_processes(self.action_noise)
+        if processes is not None and len(processes) != self.env.num_envs:
+            # a model loaded into an env of another size: SB3 would deep-copy one process (identical noise in every
+            # env) or keep the wrong count; pink noise is drawn again, one independent process per env
+            self.action_noise = pink_noise(self.n_agents * self.agent_act_dim, self.env.num_envs, self.seed)
         if self._capture_length_buffer is None or reset_num_timesteps:
             self._capture_length_buffer = deque(maxlen=self._stats_window_size)
         if getattr(self, "_capture_seconds_buffer", None) is None or reset_num_timesteps:
