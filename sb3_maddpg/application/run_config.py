@@ -299,12 +299,15 @@ def _validate_callback(value: Any, where: str) -> None:
 
 
 def _check_curriculum_without_scale_mixture(entry: Mapping[str, Any], where: str) -> None:
-    """An evader curriculum sets one scale in every arena, so it cannot keep a mixture of training scales."""
-    scale = (entry.get("env_kwargs") or {}).get("evader_training_scale")
-    mixed = isinstance(scale, list | tuple) and len(scale) > 1 or isinstance(scale, str) and "+" in scale
-    items = entry["callback"] if isinstance(entry["callback"], list) else [entry["callback"]]
-    names = [next(iter(item)) if isinstance(item, dict) else item for item in items]
-    if mixed and any(str(name).endswith(".EvaderCurriculumCallback") for name in names):
+    """An evader curriculum sets one scale in every arena, so it cannot keep a mixture of training scales. Runs after
+    :func:`validate_env_kwargs` and :func:`_validate_callback`, so both values parse."""
+    from sb3_maddpg.application.curriculum import EvaderCurriculumCallback
+
+    env_kwargs = entry.get("env_kwargs") or {}
+    scale = env_kwargs.get("evader_training_scale", 1.0)
+    if len(parse_training_scales(scale, parse_conditions(env_kwargs.get("condition", 1)))) < 2:
+        return
+    if any(isinstance(callback, EvaderCurriculumCallback) for callback in build_callbacks(entry.get("callback"))):
         raise ConfigError(
             f"{where}: EvaderCurriculumCallback sets one evader_training_scale in every arena, so it would replace "
             f"the mixture {scale!r}; give one scale, or drop the curriculum"
@@ -402,11 +405,11 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
             raise ConfigError(f"{where}: noise_std needs noise_type, one of {list(NOISE_TYPES)}")
     if entry.get("callback") is not None:
         _validate_callback(entry["callback"], where)
-        _check_curriculum_without_scale_mixture(entry, where)
     fit = None
     if is_pursuit_evasion_id(env_id):  # the memory budget first: it names what is too big before torch allocates
         fit = _scenario_fit(env_id, entry, validate_env_kwargs(env_id, entry.get("env_kwargs"), where), where)
         _check_mixtures_fit(entry, for_zoo, where)
+        _check_curriculum_without_scale_mixture(entry, where)
     elif "env_kwargs" in entry and not isinstance(entry["env_kwargs"], dict | type(None)):
         raise ConfigError(f"{where}: env_kwargs must be a mapping, got {entry['env_kwargs']!r}")
     check_algorithm_arguments(entry, where, sizes=None if fit is None else fit[1:])
