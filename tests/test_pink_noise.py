@@ -1,5 +1,6 @@
 """``action_noise="pink"``: independent seeded processes per env, restarted per env, of the OU process's size but
-correlated over seconds; inside MADDPG a seeded run repeats itself and a saved model keeps its noise."""
+correlated over seconds; inside MADDPG a seeded run repeats itself and a saved model keeps its noise. A saved OU
+noise, like a pink one, gets one process per env of the env it is loaded into."""
 
 from __future__ import annotations
 
@@ -128,3 +129,24 @@ def test_every_episode_of_an_env_gets_a_new_sequence():
         noise.reset()
     # no episode repeats another: the seeding in _setup_model does not restart the generators under way
     assert all(not np.allclose(episodes[i], episodes[j]) for i in range(4) for j in range(i))
+
+
+@pytest.mark.parametrize("saved_envs, loaded_envs", [(4, 2), (2, 1), (1, 3)])
+def test_an_ou_noise_loaded_into_another_env_count_gets_one_process_per_env(tmp_path, saved_envs, loaded_envs):
+    # SB3 keeps a saved VectorizedActionNoise's count: 4 processes for 2 envs would not broadcast, 2 for 1 env would
+    # give a [2, act] noise to a [1, act] action
+    env = PursuitEvasionVecEnv(n_envs=saved_envs, seed=0, condition=1, reward="standard", observation="standard")
+    model = MADDPG("MlpPolicy", env, action_noise="ou", learning_starts=10, batch_size=16, buffer_size=500, seed=0)
+    model.learn(20)
+    model.save(tmp_path / "m.zip")
+    other = PursuitEvasionVecEnv(n_envs=loaded_envs, seed=0, condition=1, reward="standard", observation="standard")
+    loaded = MADDPG.load(tmp_path / "m.zip", env=other)
+    loaded.learn(30)
+    assert loaded.action_noise().shape[-1] == env.action_space.shape[0]
+    if loaded_envs == 1:
+        assert not isinstance(loaded.action_noise, VectorizedActionNoise)
+    else:
+        assert len(loaded.action_noise.noises) == loaded_envs
+        draws = _draw(loaded.action_noise, 20)
+        assert not np.allclose(draws[:, 0], draws[:, 1])
+    assert loaded.replay_buffer.actions.shape[1] == loaded_envs

@@ -17,7 +17,7 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.noise import ActionNoise, VectorizedActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, ReplayBufferSamples, Schedule
@@ -546,6 +546,12 @@ class MADDPG(OffPolicyAlgorithm):
             # a model loaded into an env of another size: SB3 would deep-copy one process (identical noise in every
             # env) or keep the wrong count; pink noise is drawn again, one independent process per env
             self.action_noise = pink_noise(self.n_agents * self.agent_act_dim, self.env.num_envs, self.seed)
+        elif isinstance(self.action_noise, VectorizedActionNoise) and self.action_noise.n_envs != self.env.num_envs:
+            # SB3 keeps a loaded model's count (its actions would not broadcast): one fresh process per env
+            base = self.action_noise.base_noise
+            base.reset()
+            num_envs = self.env.num_envs
+            self.action_noise = base if num_envs == 1 else VectorizedActionNoise(base, num_envs)
         if self._capture_length_buffer is None or reset_num_timesteps:
             self._capture_length_buffer = deque(maxlen=self._stats_window_size)
         if getattr(self, "_capture_seconds_buffer", None) is None or reset_num_timesteps:
