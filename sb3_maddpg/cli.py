@@ -53,6 +53,17 @@ def _non_negative_float(text: str) -> float:
     return value
 
 
+def _capture_rate_or_off(text: str) -> float | str:
+    """An argparse ``type`` for ``--stop-at-capture``: a number >= 0 (checked against [0, 1] by the training), or
+    ``off`` (no stopping rate; on ``--resume`` it lifts the run's)."""
+    if text.strip().lower() == "off":
+        return "off"
+    try:
+        return _non_negative_float(text)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(f"expected a capture rate in [0, 1] or 'off', got {text!r}") from None
+
+
 def _add_train(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "train",
@@ -84,10 +95,11 @@ def _add_train(subparsers: Any) -> None:
     )
     parser.add_argument(
         "--stop-at-capture",
-        type=_non_negative_float,
+        type=_capture_rate_or_off,
         metavar="RATE",
         help="stop at the first evaluation whose capture rate (first evaluation condition) is at least RATE, in "
-        "[0, 1] (e.g. 0.932, Table 3's 93.2%%); default: train the whole budget",
+        "[0, 1] (e.g. 0.932, Table 3's 93.2%%); default: train the whole budget. With --resume it replaces the "
+        "run's rate, and 'off' lifts it (default: keep the run's)",
     )
     parser.add_argument(
         "--save-freq", type=_non_negative_int, help="env steps between checkpoints (default: see docs; 0: only at end)"
@@ -312,6 +324,7 @@ def run_train(args: argparse.Namespace) -> int:
     """``sb3-maddpg train``."""
     from sb3_maddpg.application.run_config import load_run_config
     from sb3_maddpg.application.training import (
+        KEEP_RUN_RATE,
         TrainOptions,
         check_eval_conditions,
         check_stop_at_capture_rate,
@@ -332,7 +345,6 @@ def run_train(args: argparse.Namespace) -> int:
             return _fail("train", "give either CONFIG or --resume RUN_DIR (the run's config.yml is used)")
         fixed = (("--n-envs", args.n_envs), ("--run-dir", args.run_dir), ("--eval-condition", args.eval_condition))
         ignored = [flag for flag, value in fixed if value]
-        ignored += ["--stop-at-capture"] if args.stop_at_capture is not None else []
         if ignored:
             return _fail(
                 "train",
@@ -340,13 +352,16 @@ def run_train(args: argparse.Namespace) -> int:
                 "run.json fix them)",
             )
         print(f"resuming {args.resume}", flush=True)
-        result = resume_training(args.resume, args.n_timesteps, progress, args.verbose, argv)
+        stop_at = KEEP_RUN_RATE if args.stop_at_capture is None else args.stop_at_capture
+        stop_at = None if stop_at == "off" else stop_at
+        result = resume_training(args.resume, args.n_timesteps, progress, args.verbose, argv, stop_at)
     else:
         if args.config is None:
             return _fail("train", "give a CONFIG (zoo-format YAML, e.g. zoo_configs/quick.yml) or --resume RUN_DIR")
+        stop_at_capture = None if args.stop_at_capture == "off" else args.stop_at_capture
         if args.dry_run:
             check_eval_conditions(args.eval_condition)
-            check_stop_at_capture_rate(args.stop_at_capture)
+            check_stop_at_capture_rate(stop_at_capture)
             overrides = {"n_timesteps": args.n_timesteps, "n_envs": args.n_envs}
             run_config = load_run_config(args.config, args.env_id, overrides)
             name = args.name or f"{run_config.env_id}-seed{args.seed}"
@@ -375,7 +390,7 @@ def run_train(args: argparse.Namespace) -> int:
             eval_freq=args.eval_freq,
             eval_episodes=args.eval_episodes,
             eval_conditions=args.eval_condition,
-            stop_at_capture_rate=args.stop_at_capture,
+            stop_at_capture_rate=stop_at_capture,
             save_freq=args.save_freq,
             save_interval_s=args.save_interval_s,
             progress_bar=progress,

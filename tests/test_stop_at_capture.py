@@ -1,9 +1,10 @@
 """``sb3-maddpg train --stop-at-capture RATE``: training stops at the first periodic evaluation that reaches the
-rate (the time-to-result benchmark's stop), the run records it, a resumed run keeps it, and a bad rate is a
-one-line error before anything is made."""
+rate (the time-to-result benchmark's stop), the run records it, a resumed run keeps it unless told another rate or
+``off``, and a bad rate is a one-line error before anything is made."""
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
 from pathlib import Path
@@ -64,6 +65,38 @@ def test_a_bad_rate_is_refused_before_the_run_directory_is_made(tmp_path, rate):
     assert not run_dir.exists()
 
 
-def test_the_command_line_refuses_it_with_resume(tmp_path, capsys):
-    assert main(["train", "--resume", str(tmp_path), "--stop-at-capture", "0.9"]) != 0
-    assert "--stop-at-capture cannot change when resuming" in capsys.readouterr().err
+def test_resume_with_off_lifts_the_runs_rate_and_trains_the_whole_budget(tmp_path):
+    run_dir = tmp_path / "run"
+    assert main(["train", str(_config(tmp_path)), "--run-dir", str(run_dir), "--stop-at-capture", "0", *FLAGS]) == 0
+    assert _steps(run_dir) == [80]
+    assert main(["train", "--resume", str(run_dir), "--stop-at-capture", "off", "--no-progress-bar"]) == 0
+    assert _steps(run_dir) == [80, 160, 240]
+    run = json.loads((run_dir / "run.json").read_text())
+    assert run["stop_at_capture_rate"] is None
+    assert run["sessions"][-1]["stop_at_capture_rate"] is None
+    assert "stopped_at_capture_rate" not in run["sessions"][-1]
+
+
+def test_resume_with_a_rate_replaces_the_runs(tmp_path):
+    run_dir = tmp_path / "run"
+    # no rate at first, and a budget of 80 steps; extended, it gets one
+    assert main(["train", str(_config(tmp_path)), "--run-dir", str(run_dir), "--n-timesteps", "80", *FLAGS]) == 0
+    assert json.loads((run_dir / "run.json").read_text())["stop_at_capture_rate"] is None
+    args = ["train", "--resume", str(run_dir), "--n-timesteps", "240", "--stop-at-capture", "0", "--no-progress-bar"]
+    assert main(args) == 0
+    assert _steps(run_dir) == [80, 160]
+    run = json.loads((run_dir / "run.json").read_text())
+    assert run["stop_at_capture_rate"] == 0.0 and run["sessions"][-1]["stopped_at_capture_rate"] == 160
+
+
+@pytest.mark.parametrize("rate", ["1.5", "-0.1", "nan", "often"])
+def test_a_bad_rate_on_resume_is_named_and_the_run_is_left_alone(tmp_path, capsys, rate):
+    run_dir = tmp_path / "run"
+    assert main(["train", str(_config(tmp_path)), "--run-dir", str(run_dir), "--stop-at-capture", "0", *FLAGS]) == 0
+    before = (run_dir / "run.json").read_text()
+    with contextlib.suppress(SystemExit):  # argparse exits on the values it refuses itself
+        assert main(["train", "--resume", str(run_dir), "--stop-at-capture", rate]) != 0
+    err = capsys.readouterr().err
+    assert (f"got {float(rate)}" if rate == "1.5" else repr(rate)) in err
+    assert (run_dir / "run.json").read_text() == before
+    assert _steps(run_dir) == [80]

@@ -35,6 +35,7 @@ EPISODE_SECONDS_KEY = "episode_seconds"
 __all__ = [
     "EPISODE_SECONDS_KEY",
     "PursuitEvasionSimulator",
+    "SimulatorFront",
     "make_simulator",
     "StepResult",
     "captured_mask",
@@ -361,6 +362,24 @@ def check_mixtures(
             f"evader {evader!r} ({n_evaders} evaders) and condition '{mixture}' ({k} entries) never run {pairs}: "
             f"arena b runs evader b mod {n_evaders} and condition entry b mod {k}; use sizes without a common factor"
         )
+
+
+class SimulatorFront:
+    """What every front (Gymnasium, PettingZoo, VecEnv) passes through to its :class:`PursuitEvasionSimulator`
+    ``self.simulator``: the scenario and the evader-strength curriculum's setter (SB3 callbacks reach the VecEnv's
+    through ``env_method``)."""
+
+    simulator: PursuitEvasionSimulator
+
+    @property
+    def config(self) -> ArenaConfig:
+        """The scenario (the simulator's: it follows :meth:`set_evader_training_scale`)."""
+        return self.simulator.config
+
+    def set_evader_training_scale(self, scale: float) -> None:
+        """Change the factor on the evader's max turn rate in every arena from the next step on (a training
+        curriculum); it replaces a mixture of training scales."""
+        self.simulator.set_evader_training_scale(scale)
 
 
 def make_simulator(

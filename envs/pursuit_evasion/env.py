@@ -11,8 +11,13 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from pursuit_evasion.config import ArenaConfig
-from pursuit_evasion.core import EPISODE_SECONDS_KEY, PursuitEvasionSimulator, check_render_mode, make_simulator
+from pursuit_evasion.core import (
+    EPISODE_SECONDS_KEY,
+    PursuitEvasionSimulator,
+    SimulatorFront,
+    check_render_mode,
+    make_simulator,
+)
 from pursuit_evasion.evaders import EvaderFn
 
 __all__ = ["PursuitEvasionEnv", "TrailRecorder", "make_spaces"]
@@ -49,7 +54,7 @@ class TrailRecorder:
         return np.array(self.pursuers), np.array(self.evader)
 
 
-class PursuitEvasionEnv(gym.Env):
+class PursuitEvasionEnv(SimulatorFront, gym.Env):
     """Pursuit-evasion in a circular arena (paper 3.3-3.6) for N pursuers against a scripted evader.
 
     :param condition: Table 3 condition 1, 2 or 3 (evader speed and turn rate), or a mixture such as ``"3+1+2"``
@@ -102,15 +107,6 @@ class PursuitEvasionEnv(gym.Env):
         self.trails = TrailRecorder()
         self._circle = np.zeros(3)
         self._figure: Any = None
-
-    @property
-    def config(self) -> ArenaConfig:
-        """The scenario (the simulator's: it follows :meth:`set_evader_training_scale`)."""
-        return self.simulator.config
-
-    def set_evader_training_scale(self, scale: float) -> None:
-        """Change the factor on the evader's max turn rate from the next step on (a training curriculum)."""
-        self.simulator.set_evader_training_scale(scale)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)

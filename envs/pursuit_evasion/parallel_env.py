@@ -11,15 +11,14 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
-from pursuit_evasion.config import ArenaConfig
-from pursuit_evasion.core import check_render_mode, make_simulator
+from pursuit_evasion.core import SimulatorFront, check_render_mode, make_simulator
 from pursuit_evasion.env import TrailRecorder
 from pursuit_evasion.evaders import EvaderFn
 
 __all__ = ["PursuitEvasionParallelEnv"]
 
 
-class PursuitEvasionParallelEnv(ParallelEnv):
+class PursuitEvasionParallelEnv(SimulatorFront, ParallelEnv):
     """PettingZoo ParallelEnv over the same simulator core as ``PursuitEvasion-v0``.
 
     Agents ``pursuer_0 .. pursuer_{N-1}``; each observes its own row of the observation (``Box(obs_dim,)``),
@@ -96,15 +95,6 @@ class PursuitEvasionParallelEnv(ParallelEnv):
         if agent not in self.possible_agents:
             raise ValueError(f"unknown agent {agent!r}; expected one of {self.possible_agents}")
         return self.possible_agents.index(agent)
-
-    @property
-    def config(self) -> ArenaConfig:
-        """The scenario (the simulator's: it follows :meth:`set_evader_training_scale`)."""
-        return self.simulator.config
-
-    def set_evader_training_scale(self, scale: float) -> None:
-        """Change the factor on the evader's max turn rate from the next step on (a training curriculum)."""
-        self.simulator.set_evader_training_scale(scale)
 
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[dict, dict]:
         if seed is not None:

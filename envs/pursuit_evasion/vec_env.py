@@ -13,15 +13,14 @@ import numpy as np
 from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
-from pursuit_evasion.config import ArenaConfig
-from pursuit_evasion.core import EPISODE_SECONDS_KEY, check_render_mode, make_simulator
+from pursuit_evasion.core import EPISODE_SECONDS_KEY, SimulatorFront, check_render_mode, make_simulator
 from pursuit_evasion.env import TrailRecorder, make_spaces
 from pursuit_evasion.evaders import EvaderFn
 
 __all__ = ["PursuitEvasionVecEnv"]
 
 
-class PursuitEvasionVecEnv(VecEnv):
+class PursuitEvasionVecEnv(SimulatorFront, VecEnv):
     """``n_envs`` pursuit-evasion arenas stepped by one batched simulator.
 
     Arena i draws its starts from its own generator, seeded like a ``DummyVecEnv`` of single
@@ -84,16 +83,6 @@ class PursuitEvasionVecEnv(VecEnv):
         self._start_time = time.time()
         self._trails = [TrailRecorder() for _ in range(n_envs)]
         self._circle = np.zeros((n_envs, 3))
-
-    @property
-    def config(self) -> ArenaConfig:
-        """The scenario (the simulator's: it follows :meth:`set_evader_training_scale`)."""
-        return self.simulator.config
-
-    def set_evader_training_scale(self, scale: float) -> None:
-        """Change the factor on the evader's max turn rate in every arena from the next step on (a curriculum;
-        SB3 callbacks reach it through ``env_method``)."""
-        self.simulator.set_evader_training_scale(scale)
 
     def _reset_arenas(self, indices: Sequence[int]) -> None:
         rngs = []

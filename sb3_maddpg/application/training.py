@@ -66,6 +66,7 @@ from sb3_maddpg.maddpg import MADDPG
 __all__ = [
     "SUMMARY_FIELDS",
     "TB_LOG_NAME",
+    "KEEP_RUN_RATE",
     "Checkpoint",
     "TrainOptions",
     "TrainResult",
@@ -281,6 +282,17 @@ def check_eval_conditions(conditions: Any, name: str = "--eval-condition") -> No
     if not valid or len(set(conditions)) != len(conditions):
         shown = list(conditions) if isinstance(conditions, list | tuple) else conditions
         raise ConfigError(f"{name} must be distinct conditions among 1, 2, 3, got {shown!r}")
+
+
+class _KeepRunRate:
+    """The type of :data:`KEEP_RUN_RATE`."""
+
+    def __repr__(self) -> str:
+        return "KEEP_RUN_RATE"
+
+
+#: ``resume_training``'s default ``stop_at_capture_rate``: keep the run's stopping rate (``None`` lifts it).
+KEEP_RUN_RATE = _KeepRunRate()
 
 
 def check_stop_at_capture_rate(rate: Any, name: str = "--stop-at-capture") -> None:
@@ -1009,6 +1021,7 @@ def resume_training(
     progress_bar: bool = False,
     verbose: int | None = None,
     argv: Sequence[str] = (),
+    stop_at_capture_rate: float | None | _KeepRunRate = KEEP_RUN_RATE,
 ) -> TrainResult:
     """Continue a run from its latest checkpoint (model and replay buffer), with ``reset_num_timesteps=False``.
 
@@ -1021,6 +1034,8 @@ def resume_training(
     :param progress_bar: show SB3's progress bar.
     :param verbose: SB3 verbosity (default: the saved model's).
     :param argv: the command line, stored in ``run.json``.
+    :param stop_at_capture_rate: a new stopping capture rate for the run (``None``: none, train the whole budget);
+        default :data:`KEEP_RUN_RATE`, the run's own. A new rate is stored in ``run.json`` and in the session record.
     """
     import pickle
     import sys
@@ -1032,6 +1047,10 @@ def resume_training(
     run_dir = Path(run_dir)
     run = read_run_json(run_dir)
     _check_int("--n-timesteps", n_timesteps, 1)
+    new_rate = stop_at_capture_rate is not KEEP_RUN_RATE
+    if new_rate:
+        check_stop_at_capture_rate(stop_at_capture_rate)
+        run["stop_at_capture_rate"] = stop_at_capture_rate  # written to run.json with the new session
     run_config = load_run_config(run_dir / "config.yml", run["env_id"], {"n_timesteps": n_timesteps})
     try:
         resolve_device(run.get("device", "auto"))
@@ -1073,14 +1092,15 @@ def resume_training(
     attach_warmup_policy(model, run_config)
     _mark_killed_session(run, checkpoint.steps)
     _restore_records(run_dir, checkpoint.steps)
-    run["sessions"].append(
-        {
-            "started": dt.datetime.now().isoformat(timespec="seconds"),
-            "argv": list(argv),
-            "from_steps": checkpoint.steps,
-            "seed": session_seed,
-        }
-    )
+    session = {
+        "started": dt.datetime.now().isoformat(timespec="seconds"),
+        "argv": list(argv),
+        "from_steps": checkpoint.steps,
+        "seed": session_seed,
+    }
+    if new_rate:
+        session["stop_at_capture_rate"] = stop_at_capture_rate
+    run["sessions"].append(session)
     _write_run_json(run_dir, run)
     best_path = run_dir / "best.json"
     best = json.loads(best_path.read_text()) if best_path.is_file() else None
