@@ -54,14 +54,17 @@ def _non_negative_float(text: str) -> float:
 
 
 def _capture_rate_or_off(text: str) -> float | str:
-    """An argparse ``type`` for ``--stop-at-capture``: a number >= 0 (checked against [0, 1] by the training), or
-    ``off`` (no stopping rate; on ``--resume`` it lifts the run's)."""
+    """An argparse ``type`` for ``--stop-at-capture``: a capture rate in [0, 1], or ``off`` (no stopping rate; on
+    ``--resume`` it lifts the run's)."""
     if text.strip().lower() == "off":
         return "off"
     try:
-        return _non_negative_float(text)
-    except argparse.ArgumentTypeError:
-        raise argparse.ArgumentTypeError(f"expected a capture rate in [0, 1] or 'off', got {text!r}") from None
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a capture rate in [0, 1] or 'off', got {text!r}")
+    return value + 0.0  # -0.0 -> 0.0
 
 
 def _add_train(subparsers: Any) -> None:
@@ -98,8 +101,8 @@ def _add_train(subparsers: Any) -> None:
         type=_capture_rate_or_off,
         metavar="RATE",
         help="stop at the first evaluation whose capture rate (first evaluation condition) is at least RATE, in "
-        "[0, 1] (e.g. 0.932, Table 3's 93.2%%); default: train the whole budget. With --resume it replaces the "
-        "run's rate, and 'off' lifts it (default: keep the run's)",
+        "[0, 1] (e.g. 0.932, Table 3's 93.2%%), or 'off'; default: train the whole budget. With --resume it "
+        "replaces the run's rate, and 'off' lifts it (default: keep the run's)",
     )
     parser.add_argument(
         "--save-freq", type=_non_negative_int, help="env steps between checkpoints (default: see docs; 0: only at end)"
@@ -343,18 +346,31 @@ def run_train(args: argparse.Namespace) -> int:
     if args.resume is not None:
         if args.config is not None:
             return _fail("train", "give either CONFIG or --resume RUN_DIR (the run's config.yml is used)")
-        fixed = (("--n-envs", args.n_envs), ("--run-dir", args.run_dir), ("--eval-condition", args.eval_condition))
-        ignored = [flag for flag, value in fixed if value]
+        if args.dry_run:
+            return _fail("train", "--dry-run checks a CONFIG before a run starts; it does not take --resume")
+        fixed = (
+            ("--env-id", args.env_id),
+            ("--n-envs", args.n_envs),
+            ("--run-dir", args.run_dir),
+            ("--name", args.name),
+            ("--eval-freq", args.eval_freq),
+            ("--eval-condition", args.eval_condition),
+            ("--save-freq", args.save_freq),
+        )
+        ignored = [flag for flag, value in fixed if value is not None]
         if ignored:
             return _fail(
                 "train",
                 f"{', '.join(ignored)} cannot change when resuming (the replay buffer, the run's best model and "
                 "run.json fix them)",
             )
-        print(f"resuming {args.resume}", flush=True)
         stop_at = KEEP_RUN_RATE if args.stop_at_capture is None else args.stop_at_capture
         stop_at = None if stop_at == "off" else stop_at
-        result = resume_training(args.resume, args.n_timesteps, progress, args.verbose, argv, stop_at)
+        change = "" if stop_at is KEEP_RUN_RATE else f" (stop-at-capture rate now {stop_at})"
+        print(f"resuming {args.resume}{change}", flush=True)
+        result = resume_training(
+            args.resume, args.n_timesteps, progress, args.verbose, argv, stop_at_capture_rate=stop_at
+        )
     else:
         if args.config is None:
             return _fail("train", "give a CONFIG (zoo-format YAML, e.g. zoo_configs/quick.yml) or --resume RUN_DIR")

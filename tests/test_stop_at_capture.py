@@ -4,7 +4,6 @@ rate (the time-to-result benchmark's stop), the run records it, a resumed run ke
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import json
 from pathlib import Path
@@ -87,16 +86,42 @@ def test_resume_with_a_rate_replaces_the_runs(tmp_path):
     assert _steps(run_dir) == [80, 160]
     run = json.loads((run_dir / "run.json").read_text())
     assert run["stop_at_capture_rate"] == 0.0 and run["sessions"][-1]["stopped_at_capture_rate"] == 160
+    assert run["sessions"][-1]["stop_at_capture_rate"] == 0.0  # the change, in the session that made it
 
 
-@pytest.mark.parametrize("rate", ["1.5", "-0.1", "nan", "often"])
+def test_a_run_killed_before_its_first_checkpoint_restarts_with_the_new_rate(tmp_path):
+    run_dir = tmp_path / "run"
+    assert main(["train", str(_config(tmp_path)), "--run-dir", str(run_dir), "--stop-at-capture", "0", *FLAGS]) == 0
+    for path in [*run_dir.glob("checkpoints/*"), run_dir / "summary.csv", run_dir / "final_model.zip"]:
+        path.unlink()  # as if killed before its first checkpoint
+    assert main(["train", "--resume", str(run_dir), "--stop-at-capture", " OFF", "--no-progress-bar"]) == 0
+    assert _steps(run_dir) == [80, 160, 240]
+    run = json.loads((run_dir / "run.json").read_text())
+    assert "restarted" in run["sessions"][-1] and run["sessions"][-1]["stop_at_capture_rate"] is None
+    assert run["stop_at_capture_rate"] is None
+
+
+@pytest.mark.parametrize("rate", ["1.5", "-0.1", "nan", "often", ""])
 def test_a_bad_rate_on_resume_is_named_and_the_run_is_left_alone(tmp_path, capsys, rate):
     run_dir = tmp_path / "run"
     assert main(["train", str(_config(tmp_path)), "--run-dir", str(run_dir), "--stop-at-capture", "0", *FLAGS]) == 0
     before = (run_dir / "run.json").read_text()
-    with contextlib.suppress(SystemExit):  # argparse exits on the values it refuses itself
-        assert main(["train", "--resume", str(run_dir), "--stop-at-capture", rate]) != 0
-    err = capsys.readouterr().err
-    assert (f"got {float(rate)}" if rate == "1.5" else repr(rate)) in err
+    with pytest.raises(SystemExit) as exit_info:  # argparse's usage error
+        main(["train", "--resume", str(run_dir), "--stop-at-capture", rate])
+    assert exit_info.value.code == 2
+    assert f"expected a capture rate in [0, 1] or 'off', got {rate!r}" in capsys.readouterr().err
     assert (run_dir / "run.json").read_text() == before
     assert _steps(run_dir) == [80]
+
+
+@pytest.mark.parametrize(
+    "flags",
+    [["--dry-run"], ["--eval-freq", "10"], ["--save-freq", "0"], ["--name", "x"], ["--env-id", "PursuitEvasion-v0"]],
+)
+def test_resume_refuses_what_it_cannot_change_before_touching_the_run(tmp_path, capsys, flags):
+    run_dir = tmp_path / "run"
+    assert main(["train", str(_config(tmp_path)), "--run-dir", str(run_dir), "--stop-at-capture", "0", *FLAGS]) == 0
+    before = (run_dir / "run.json").read_text()
+    assert main(["train", "--resume", str(run_dir), "--stop-at-capture", "off", *flags]) != 0
+    assert flags[0] in capsys.readouterr().err
+    assert (run_dir / "run.json").read_text() == before

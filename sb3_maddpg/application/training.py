@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import csv
 import datetime as dt
+import enum
 import json
 import math
 import os
@@ -40,7 +41,7 @@ import platform
 import re
 import signal
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -64,9 +65,9 @@ from sb3_maddpg.common.utils import resolve_device
 from sb3_maddpg.maddpg import MADDPG
 
 __all__ = [
+    "KEEP_RUN_RATE",
     "SUMMARY_FIELDS",
     "TB_LOG_NAME",
-    "KEEP_RUN_RATE",
     "Checkpoint",
     "TrainOptions",
     "TrainResult",
@@ -141,7 +142,8 @@ class TrainOptions:
         first gives ``summary.csv``'s ``eval_*`` columns; the best model is the one whose lowest capture rate among
         them is highest, then whose mean of their mean times to capture is shortest.
     :param stop_at_capture_rate: stop training at the first evaluation whose capture rate (in the first of
-        ``eval_conditions``) is at least this, in [0, 1] (``None``: train the whole budget); a resumed run keeps it.
+        ``eval_conditions``) is at least this, in [0, 1] (``None``: train the whole budget); a resumed run keeps it
+        unless :func:`resume_training` is given another rate (or ``None``).
     :param save_freq: env steps between checkpoints (``None``: :func:`default_save_freq`; 0 disables).
     :param save_interval_s: seconds of training between checkpoints (0 disables), besides ``save_freq``.
     :param progress_bar: show SB3's progress bar.
@@ -284,15 +286,14 @@ def check_eval_conditions(conditions: Any, name: str = "--eval-condition") -> No
         raise ConfigError(f"{name} must be distinct conditions among 1, 2, 3, got {shown!r}")
 
 
-class _KeepRunRate:
-    """The type of :data:`KEEP_RUN_RATE`."""
+class _KeepRunRate(enum.Enum):
+    """The type of :data:`KEEP_RUN_RATE` (an enum member: it stays itself when copied or pickled)."""
 
-    def __repr__(self) -> str:
-        return "KEEP_RUN_RATE"
+    KEEP_RUN_RATE = "keep the run's rate"
 
 
 #: ``resume_training``'s default ``stop_at_capture_rate``: keep the run's stopping rate (``None`` lifts it).
-KEEP_RUN_RATE = _KeepRunRate()
+KEEP_RUN_RATE = _KeepRunRate.KEEP_RUN_RATE
 
 
 def check_stop_at_capture_rate(rate: Any, name: str = "--stop-at-capture") -> None:
@@ -1058,8 +1059,9 @@ def resume_training(
         raise ConfigError(f"{run_dir / 'run.json'}: the run's {exc}") from None
     remove_partial_files(run_dir)
     complete = [c for c in list_checkpoints(run_dir) if c.replay_buffer is not None]
+    session_changes = {"stop_at_capture_rate": stop_at_capture_rate} if new_rate else {}
     if not complete:
-        return _restart(run_dir, run, run_config, progress_bar, verbose, argv)
+        return _restart(run_dir, run, run_config, progress_bar, verbose, argv, session_changes)
     if complete[-1].steps >= run_config.n_timesteps:
         raise ConfigError(
             f"{run_dir}: already at {complete[-1].steps} of n_timesteps={run_config.n_timesteps} steps; "
@@ -1092,15 +1094,15 @@ def resume_training(
     attach_warmup_policy(model, run_config)
     _mark_killed_session(run, checkpoint.steps)
     _restore_records(run_dir, checkpoint.steps)
-    session = {
-        "started": dt.datetime.now().isoformat(timespec="seconds"),
-        "argv": list(argv),
-        "from_steps": checkpoint.steps,
-        "seed": session_seed,
-    }
-    if new_rate:
-        session["stop_at_capture_rate"] = stop_at_capture_rate
-    run["sessions"].append(session)
+    run["sessions"].append(
+        {
+            "started": dt.datetime.now().isoformat(timespec="seconds"),
+            "argv": list(argv),
+            "from_steps": checkpoint.steps,
+            "seed": session_seed,
+            **session_changes,
+        }
+    )
     _write_run_json(run_dir, run)
     best_path = run_dir / "best.json"
     best = json.loads(best_path.read_text()) if best_path.is_file() else None
@@ -1114,9 +1116,11 @@ def _restart(
     progress_bar: bool,
     verbose: int | None,
     argv: Sequence[str],
+    session_changes: Mapping[str, Any],
 ) -> TrainResult:
     """Start a run that was killed before its first checkpoint again, from step 0 with its own seed: it kept
-    nothing worth continuing, and its records so far are removed."""
+    nothing worth continuing, and its records so far are removed. ``session_changes`` (e.g. a new
+    ``stop_at_capture_rate``) go into the new session's record."""
     import shutil
 
     seed = int(run["seed"])
@@ -1134,6 +1138,7 @@ def _restart(
             "from_steps": 0,
             "seed": seed,
             "restarted": "killed before its first checkpoint: started again from config.yml",
+            **session_changes,
         }
     )
     _write_run_json(run_dir, run)
