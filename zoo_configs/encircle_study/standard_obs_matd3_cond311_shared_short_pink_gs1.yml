@@ -2,8 +2,9 @@
 # configuration (standard_obs_matd3_cond311_shared_short_pink.yml) with one change, half the replay ratio: one
 # gradient step per vector step of 8 arenas (0.125 updates per env step) instead of two. An update costs ~14 ms
 # and the 8 arenas' step ~4 ms on this CPU (the matmuls run at ~70 GFLOP/s, near one core's peak), so wall time
-# follows the number of updates: this run makes ~1.8x the env steps per second, and it wins on time to result if
-# it needs fewer than ~1.8x the env steps. The budget is 450k env steps (constant rates and no schedule, so the
+# follows the number of updates: this run makes ~1.4x the env steps per second (1.3-1.5x measured, evaluations
+# included; ~1.8x from the update and step costs alone), and it wins on time to result if it needs fewer than
+# ~1.4x the env steps. The budget is 450k env steps (constant rates and no schedule, so the
 # budget does not change the trajectory) so that a run that needs more env steps can still reach the target.
 #
 #   sb3-maddpg train zoo_configs/encircle_study/standard_obs_matd3_cond311_shared_short_pink_gs1.yml --seed 0 --eval-freq 37500 --eval-episodes 100 --eval-condition 3 1 2
