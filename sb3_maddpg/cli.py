@@ -53,18 +53,15 @@ def _non_negative_float(text: str) -> float:
     return value
 
 
-def _capture_rate_or_off(text: str) -> float | str:
-    """An argparse ``type`` for ``--stop-at-capture``: a capture rate in [0, 1], or ``off`` (no stopping rate; on
-    ``--resume`` it lifts the run's)."""
+def _number_or_off(text: str) -> float | str:
+    """An argparse ``type`` for ``--stop-at-capture``: a number (its range is checked in one place,
+    ``check_stop_at_capture_rate``), or ``off`` (no stopping rate; on ``--resume`` it lifts the run's)."""
     if text.strip().lower() == "off":
         return "off"
     try:
-        value = float(text)
+        return float(text) + 0.0  # -0.0 -> 0.0
     except ValueError:
-        value = float("nan")
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"expected a capture rate in [0, 1] or 'off', got {text!r}")
-    return value + 0.0  # -0.0 -> 0.0
+        raise argparse.ArgumentTypeError(f"expected a capture rate in [0, 1] or 'off', got {text!r}") from None
 
 
 def _add_train(subparsers: Any) -> None:
@@ -98,7 +95,7 @@ def _add_train(subparsers: Any) -> None:
     )
     parser.add_argument(
         "--stop-at-capture",
-        type=_capture_rate_or_off,
+        type=_number_or_off,
         metavar="RATE",
         help="stop at the first evaluation whose capture rate (first evaluation condition) is at least RATE, in "
         "[0, 1] (e.g. 0.932, Table 3's 93.2%%), or 'off'; default: train the whole budget. With --resume it "

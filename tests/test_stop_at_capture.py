@@ -106,10 +106,16 @@ def test_a_bad_rate_on_resume_is_named_and_the_run_is_left_alone(tmp_path, capsy
     run_dir = tmp_path / "run"
     assert main(["train", str(_config(tmp_path)), "--run-dir", str(run_dir), "--stop-at-capture", "0", *FLAGS]) == 0
     before = (run_dir / "run.json").read_text()
-    with pytest.raises(SystemExit) as exit_info:  # argparse's usage error
-        main(["train", "--resume", str(run_dir), "--stop-at-capture", rate])
-    assert exit_info.value.code == 2
-    assert f"expected a capture rate in [0, 1] or 'off', got {rate!r}" in capsys.readouterr().err
+    try:
+        status = main(["train", "--resume", str(run_dir), "--stop-at-capture", rate])
+    except SystemExit as exc:  # argparse's usage error, for what is not a number
+        status = exc.code
+    err = capsys.readouterr().err
+    if rate in ("often", ""):
+        assert status == 2 and f"expected a capture rate in [0, 1] or 'off', got {rate!r}" in err
+    else:  # a number outside [0, 1]: the one range check, before anything is written
+        assert status != 0 and "--stop-at-capture must be a capture rate in [0, 1]" in err
+        assert f"got {float(rate)}" in err
     assert (run_dir / "run.json").read_text() == before
     assert _steps(run_dir) == [80]
 

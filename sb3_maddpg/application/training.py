@@ -301,7 +301,9 @@ def check_stop_at_capture_rate(rate: Any, name: str = "--stop-at-capture") -> No
     if rate is None:
         return
     if not (isinstance(rate, int | float) and not isinstance(rate, bool) and 0.0 <= rate <= 1.0):
-        raise ConfigError(f"{name} must be a capture rate in [0, 1] (0.932: Table 3's 93.2%), got {rate!r}")
+        raise ConfigError(
+            f"{name} must be a capture rate in [0, 1] (0.932: Table 3's 93.2%; 'off' on the command line), got {rate!r}"
+        )
 
 
 def attach_warmup_policy(model: Any, run_config: RunConfig) -> None:
