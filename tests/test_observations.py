@@ -278,3 +278,34 @@ def pursuer_frame(pursuers, b, i):
     forward = np.cos(yaw) * rel[:, 0] + np.sin(yaw) * rel[:, 1]
     left = -np.sin(yaw) * rel[:, 0] + np.cos(yaw) * rel[:, 1]
     return np.stack([forward, left], axis=1) / far
+
+
+def test_neighbours_speed_is_neighbours_and_the_evaders_speed_of_each_condition():
+    """Hand-worked: Table 3's evaders run at 1, 1.1 and 1.25 times the pursuers' 10 m/s, so 4 (v_e / v_p - 1) is
+    0, 0.4 and 1; the other 12 values are "neighbours"' to the bit."""
+    from pursuit_evasion.observations import evader_speed_feature
+
+    pursuers, evader, _ = _states(5)
+    for condition, expected in ((1, 0.0), (2, 0.4), (3, 1.0)):
+        config = make_config(condition, n_pursuers=5)
+        obs = observe("neighbours_speed", pursuers, evader, config)
+        assert obs.shape == (16, 5, 13) and obs.dtype == np.float32
+        np.testing.assert_array_equal(obs[..., :12], observe("neighbours", pursuers, evader, config))
+        np.testing.assert_allclose(obs[..., 12], expected, atol=1e-6)
+        low, high = observation_bounds("neighbours_speed", 5)
+        assert np.all(obs >= low) and np.all(obs <= high)
+    config = make_config(1)
+    assert evader_speed_feature(0.0, config) == -1.0 and evader_speed_feature(30.0, config) == 1.0  # clipped
+
+
+def test_neighbours_speed_gives_each_arena_of_a_mixture_its_own_conditions_speed():
+    """With ``condition="3+1+2"`` arena b runs condition (3, 1, 2)[b mod 3]: the value follows the arena, on every
+    step (the evader's speed, not its turn rate, which the training scale changes)."""
+    env = PursuitEvasionVecEnv(
+        n_envs=6, seed=0, condition="3+1+2", observation="neighbours_speed", evader_training_scale=0.5
+    )
+    expected = np.array([1.0, 0.0, 0.4, 1.0, 0.0, 0.4])
+    obs = env.reset()
+    np.testing.assert_allclose(obs[..., 12], np.repeat(expected[:, None], 3, axis=1), atol=1e-6)
+    obs, *_ = env.step(np.zeros((6, 3), dtype=np.float32))
+    np.testing.assert_allclose(obs[..., 12], np.repeat(expected[:, None], 3, axis=1), atol=1e-6)

@@ -168,7 +168,7 @@ class PursuitEvasionSimulator:
     :param evader: a registered evader name or a callable (see :mod:`pursuit_evasion.evaders`).
     :param n_arenas: number of arenas B.
     :param observation: ``"paper"`` (eq. 13), ``"standard"``, or one of the N-independent body-frame kinds
-        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``
+        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``, ``"neighbours_speed"``
         (:data:`~.observations.OBSERVATION_KINDS`);
         ``None``: the reward's own (eq. 13 with the incircle reward).
     :param conditions: a mixture of Table 3 conditions (:func:`~pursuit_evasion.config.parse_conditions`): arena
@@ -272,7 +272,7 @@ class PursuitEvasionSimulator:
 
     def observe(self, circle: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
         """Observations ``[B, N, obs_dim]`` of the current state."""
-        return observe(self.observation_kind, self.pursuers, self.evader, self.config, circle)
+        return observe(self.observation_kind, self.pursuers, self.evader, self.config, circle, self.evader_ctx.speed)
 
     def evader_turn(self) -> np.ndarray:
         """The evader's turn command ``[B]`` from the current poses."""

@@ -69,7 +69,7 @@ class PursuitEvasionEnv(SimulatorFront, gym.Env):
         with a mixture of conditions, one factor per entry (``"0.5+1+1"`` beside ``"3+1+1"``).
     :param render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
     :param observation: ``"paper"`` (eq. 13), ``"standard"``, or one of the N-independent body-frame kinds
-        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``
+        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``, ``"neighbours_speed"``
         (:data:`~.observations.OBSERVATION_KINDS`);
         ``None``: the reward's own.
     :param config_overrides: any other :class:`~pursuit_evasion.config.ArenaConfig` field (explicit speeds,

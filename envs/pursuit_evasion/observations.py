@@ -15,6 +15,9 @@
 - ``"neighbours"``: ``"standard"`` with only the two angular neighbours around the evader as teammates, in index
   order: with N = 3 it *is* ``"standard"`` (both other pursuers, in index order), so a shared actor trained on
   ``"standard"`` with 3 pursuers drives any N through it.
+- ``"neighbours_speed"``: ``"neighbours"`` plus the evader's top speed against the pursuers' (a constant of the
+  episode, which differs between the conditions), so one shared actor trained on a mixture of conditions can tell
+  a condition-1 evader (as fast as the pursuers) from a condition-3 one (25% faster) and act on it.
 - ``"pooled"``: ``"body"`` with the teammates pooled instead of picked: sums of angular harmonics around the
   evader, their mean distance to it, their centroid and the nearest one's distance. Continuous in the poses
   (picked neighbours swap when two teammates cross in angle) and the same for any ordering of the teammates.
@@ -38,6 +41,7 @@ __all__ = [
     "NEIGHBOURS_OBS_DIM",
     "NEAREST_OBS_DIM",
     "NEAREST_TEAMMATES",
+    "NEIGHBOURS_SPEED_OBS_DIM",
     "N_INDEPENDENT_OBSERVATIONS",
     "OBSERVATION_KINDS",
     "POOLED_OBS_DIM",
@@ -45,12 +49,14 @@ __all__ = [
     "angular_observation",
     "body_observation",
     "default_observation",
+    "evader_speed_feature",
     "encircle_observation",
     "encircle_observation_bounds",
     "observation_bounds",
     "observation_dim",
     "nearest_observation",
     "neighbours_observation",
+    "neighbours_speed_observation",
     "observe",
     "same_observation",
     "pooled_observation",
@@ -84,6 +90,9 @@ ANGULAR_OBS_DIM = 19
 #: See :func:`neighbours_observation`: ``"standard"``'s size with 3 pursuers.
 NEIGHBOURS_OBS_DIM = 12
 
+#: See :func:`neighbours_speed_observation`: ``"neighbours"`` and one value (a size ``"standard"``'s 3 + 3N never has).
+NEIGHBOURS_SPEED_OBS_DIM = 13
+
 #: The observation kinds; ``None`` in a front's ``observation=`` means the reward's own (:func:`default_observation`).
 OBSERVATION_KINDS: tuple[str, ...] = (
     "paper",
@@ -94,10 +103,19 @@ OBSERVATION_KINDS: tuple[str, ...] = (
     "nearest",
     "angular",
     "neighbours",
+    "neighbours_speed",
 )
 
 #: The kinds whose size does not depend on N: one shared actor trained with one N can drive another.
-N_INDEPENDENT_OBSERVATIONS: tuple[str, ...] = ("body", "pooled", "relative", "nearest", "angular", "neighbours")
+N_INDEPENDENT_OBSERVATIONS: tuple[str, ...] = (
+    "body",
+    "pooled",
+    "relative",
+    "nearest",
+    "angular",
+    "neighbours",
+    "neighbours_speed",
+)
 
 
 def same_observation(first: str, second: str, n_pursuers: int) -> bool:
@@ -509,6 +527,39 @@ def neighbours_observation(pursuer_poses: np.ndarray, evader_pose: np.ndarray, c
     return _relative_to_others(pursuer_poses, evader_pose, config, np.sort(neighbours, axis=-1))
 
 
+def evader_speed_feature(evader_speed: float | np.ndarray, config: ArenaConfig) -> np.ndarray:
+    """The evader's top speed as an observation value, ``clip(4 (v_e / v_p - 1), -1, 1)`` with ``v_p`` the
+    pursuers' speed: 0, 0.4 and 1 in conditions 1, 2 and 3 (Table 3's evaders run at 1, 1.1 and 1.25 times the
+    pursuers' speed, so the factor 4 spreads them over [0, 1]); a stationary target gives -1.
+
+    :param evader_speed: m/s, a number or ``[B]`` (one per arena with a mixture of conditions).
+    :return: float64 ``[B]`` or a scalar, as ``evader_speed``.
+    """
+    return np.clip(4.0 * (np.asarray(evader_speed, dtype=np.float64) / config.pursuer_speed - 1.0), -1.0, 1.0)
+
+
+def neighbours_speed_observation(
+    pursuer_poses: np.ndarray,
+    evader_pose: np.ndarray,
+    config: ArenaConfig,
+    evader_speed: float | np.ndarray | None = None,
+) -> np.ndarray:
+    """:func:`neighbours_observation` and, as value 12, :func:`evader_speed_feature`: 13 values per pursuer for any
+    N >= 3. The evader's speed is constant in an episode and is what tells the conditions apart (its turn rate,
+    the other difference, is scaled down in training, paper 3.3, so observing it would show the actor in
+    evaluation a value it never trained on); with it one shared actor trained on a mixture of conditions can hold
+    a different behaviour for each. The deploy loop reads the speed from its arena's configuration.
+
+    :param evader_speed: the evader's top speed in m/s, a number or ``[B]``; ``None``: ``config``'s.
+    :return: float32 ``[B, N, 13]``.
+    """
+    speed = config.evader_speed if evader_speed is None else evader_speed
+    neighbours = neighbours_observation(pursuer_poses, evader_pose, config)
+    feature = np.broadcast_to(evader_speed_feature(speed, config), (len(pursuer_poses),))
+    column = np.broadcast_to(feature[:, None, None], neighbours.shape[:2] + (1,)).astype(np.float32)
+    return np.concatenate([neighbours, column], axis=2)
+
+
 def _relative_to_others(
     pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig, teammates: np.ndarray
 ) -> np.ndarray:
@@ -545,6 +596,12 @@ def neighbours_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarr
     return -np.ones(shape, dtype=np.float32), np.ones(shape, dtype=np.float32)
 
 
+def neighbours_speed_observation_bounds(n_pursuers: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds ``[N, 13]`` of :func:`neighbours_speed_observation` (all in [-1, 1])."""
+    shape = (n_pursuers, NEIGHBOURS_SPEED_OBS_DIM)
+    return -np.ones(shape, dtype=np.float32), np.ones(shape, dtype=np.float32)
+
+
 def observation_dim(observation: str, n_pursuers: int) -> int:
     """Per-pursuer observation size of an observation kind (:data:`OBSERVATION_KINDS`)."""
     return observation_bounds(observation, n_pursuers)[0].shape[1]
@@ -568,6 +625,8 @@ def observation_bounds(observation: str, n_pursuers: int) -> tuple[np.ndarray, n
         return angular_observation_bounds(n_pursuers)
     if observation == "neighbours":
         return neighbours_observation_bounds(n_pursuers)
+    if observation == "neighbours_speed":
+        return neighbours_speed_observation_bounds(n_pursuers)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")
 
 
@@ -577,9 +636,15 @@ def observe(
     evader_pose: np.ndarray,
     config: ArenaConfig,
     circle: tuple[np.ndarray, np.ndarray] | None = None,
+    evader_speed: float | np.ndarray | None = None,
 ) -> np.ndarray:
     """The observation of kind ``observation`` (:data:`OBSERVATION_KINDS`) of every pursuer ``[B, N, obs_dim]``;
-    the simulator, the evaluation and the deploy loop (from tracked poses) all call this one function."""
+    the simulator, the evaluation and the deploy loop (from tracked poses) all call this one function.
+
+    :param circle: the control circle (centre ``[B, 2]``, radius ``[B]``) when the caller has it already.
+    :param evader_speed: the evader's top speed in m/s, a number or ``[B]`` (a mixture of conditions), read by
+        ``"neighbours_speed"`` only; ``None``: ``config``'s.
+    """
     if observation == "paper":
         return encircle_observation(pursuer_poses, evader_pose, config, circle)
     if observation == "standard":
@@ -596,4 +661,6 @@ def observe(
         return angular_observation(pursuer_poses, evader_pose, config)
     if observation == "neighbours":
         return neighbours_observation(pursuer_poses, evader_pose, config)
+    if observation == "neighbours_speed":
+        return neighbours_speed_observation(pursuer_poses, evader_pose, config, evader_speed)
     raise ValueError(f"unknown observation {observation!r}; expected one of {list(OBSERVATION_KINDS)}")

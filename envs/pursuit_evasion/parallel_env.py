@@ -35,7 +35,7 @@ class PursuitEvasionParallelEnv(SimulatorFront, ParallelEnv):
         factor per entry (``"0.5+1+1"`` beside ``"3+1+1"``).
     :param render_mode: ``None``, ``"rgb_array"`` or ``"human"``.
     :param observation: ``"paper"`` (eq. 13), ``"standard"``, or one of the N-independent body-frame kinds
-        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``
+        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``, ``"neighbours_speed"``
         (:data:`~.observations.OBSERVATION_KINDS`);
         ``None``: the reward's own.
     :param config_overrides: other :class:`~pursuit_evasion.config.ArenaConfig` fields.

@@ -38,7 +38,7 @@ class PursuitEvasionVecEnv(SimulatorFront, VecEnv):
         factor per entry (``"0.5+1+1"`` beside ``"3+1+1"``).
     :param render_mode: ``None`` or ``"rgb_array"`` (renders arena 0 ... n-1 via ``get_images``).
     :param observation: ``"paper"`` (eq. 13), ``"standard"``, or one of the N-independent body-frame kinds
-        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``
+        ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``, ``"neighbours_speed"``
         (:data:`~.observations.OBSERVATION_KINDS`);
         ``None``: the reward's own.
     :param config_overrides: other :class:`~pursuit_evasion.config.ArenaConfig` fields.

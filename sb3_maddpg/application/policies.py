@@ -64,7 +64,8 @@ class PursuerPolicy(Protocol):
 def infer_observation_kind(obs_dim: int, n_pursuers: int) -> str:
     """The observation kind (:data:`OBSERVATION_KINDS`) from a per-pursuer observation size (``"paper"`` 11,
     ``"standard"`` 3 + 3N, ``"body"`` 25, ``"pooled"`` 23, ``"relative"`` 16, ``"nearest"`` 17, ``"angular"`` 19,
-    ``"neighbours"`` 12; with 3 pursuers size 12 is ``"standard"``, which ``"neighbours"`` then equals)."""
+    ``"neighbours"`` 12, ``"neighbours_speed"`` 13; with 3 pursuers size 12 is ``"standard"``, which
+    ``"neighbours"`` then equals)."""
     matches = [kind for kind in OBSERVATION_KINDS if observation_dim(kind, n_pursuers) == obs_dim]
     if "standard" in matches and "neighbours" in matches:  # with 3 pursuers they are the same observation
         matches.remove("neighbours")
@@ -87,8 +88,9 @@ def decode_poses(observations: np.ndarray, config: ArenaConfig) -> tuple[np.ndar
     pursuers[..., :2] = obs[..., 0:2] * radius
     kind = infer_observation_kind(obs.shape[2], obs.shape[1])
     evader = np.empty((obs.shape[0], 3))
-    if (
-        kind in N_INDEPENDENT_OBSERVATIONS and kind != "neighbours"
+    if kind in N_INDEPENDENT_OBSERVATIONS and kind not in (
+        "neighbours",
+        "neighbours_speed",
     ):  # headings as cos/sin; the evader in pursuer 0's frame
         first = 12 if kind in ("nearest", "angular") else 4  # forward, left, cos and sin of its relative heading
         pursuers[..., 2] = np.arctan2(obs[..., 3], obs[..., 2])
@@ -104,7 +106,9 @@ def decode_poses(observations: np.ndarray, config: ArenaConfig) -> tuple[np.ndar
         evader[:, 2] = obs[:, 0, 5] * np.pi
         return pursuers, evader
     # standard and neighbours: the evader is the last "other" agent of pursuer 0, in its body frame scaled by 1 / (2R)
-    forward, left, heading = obs[:, 0, -3] * config.max_distance, obs[:, 0, -2] * config.max_distance, obs[:, 0, -1]
+    # (neighbours_speed: before the speed value)
+    last = obs[:, 0, :-1] if kind == "neighbours_speed" else obs[:, 0]
+    forward, left, heading = last[:, -3] * config.max_distance, last[:, -2] * config.max_distance, last[:, -1]
     yaw = pursuers[:, 0, 2]
     evader[:, 0] = pursuers[:, 0, 0] + np.cos(yaw) * forward - np.sin(yaw) * left
     evader[:, 1] = pursuers[:, 0, 1] + np.sin(yaw) * forward + np.cos(yaw) * left

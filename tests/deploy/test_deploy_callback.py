@@ -115,3 +115,17 @@ def test_an_observation_override_is_what_the_episode_reads_and_must_fit_the_mode
     wrong.init_callback(model)
     with pytest.raises(ValueError, match=r"observation 'paper' has 11 values per pursuer with 3 pursuers; the model "):
         wrong.run_deploy()
+
+
+@pytest.mark.parametrize(("condition", "speed_value"), [(1, 0.0), (3, 1.0)])
+def test_the_robots_neighbours_speed_observation_carries_the_conditions_evader_speed(tmp_path, condition, speed_value):
+    """The deploy loop computes "neighbours_speed" from the tracked poses with the simulator's function; the
+    evader's speed is the fleet's condition's (the value that tells condition 1 from condition 3)."""
+    model = small_model(tmp_path, reward="standard", observation="neighbours_speed")
+    callback = DeployCallback(max_steps=5, condition=condition)
+    callback.init_callback(model)
+    log = callback.run_deploy()[0].log
+    assert str(log["deploy_observation_kind"]) == "neighbours_speed"
+    observations = log["deploy_observations"]
+    assert observations.shape[-1] == 13
+    np.testing.assert_allclose(observations[..., 12], speed_value, atol=1e-6)

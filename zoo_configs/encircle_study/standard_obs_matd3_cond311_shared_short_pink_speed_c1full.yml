@@ -1,0 +1,34 @@
+# Encircling study (docs/experiments.md), run "standard_obs-matd3-cond311-shared-short-pink-speed-c1full": the
+# "neighbours_speed" configuration (standard_obs_matd3_cond311_shared_short_pink_speed.yml) with one change, the
+# condition-1 arenas' evader at full strength (`evader_training_scale: "0.5+1+1"`, as session 12's `_c1full`). Why:
+# the condition-1 failures are turns the 50% training evader cannot make; full strength there lifted condition 1 in
+# session 12 but pulled the shared actor away from condition 3, which an actor that sees the evader's speed can
+# keep apart from condition 1.
+#
+#   sb3-maddpg train zoo_configs/encircle_study/standard_obs_matd3_cond311_shared_short_pink_speed_c1full.yml --seed 0 --eval-freq 37500 --eval-episodes 100 --eval-condition 3 1 2
+PursuitEvasion-Encircle-C3-v0:
+  n_timesteps: 300000
+  policy: MlpPolicy
+  policy_kwargs: "dict(net_arch=dict(pi=[64, 64], qf=[256, 128]), critic_action_layer=1, n_critics=2, share_actor=True, append_agent_id=False)"
+  n_envs: 8
+  buffer_size: 300000
+  learning_starts: 10000
+  batch_size: 256
+  learning_rate: 0.0001
+  critic_learning_rate: 0.0003
+  gamma: 0.99
+  tau: 0.005
+  target_update_interval: 1
+  train_freq: 1
+  gradient_steps: 2
+  action_noise: pink
+  policy_delay: 2
+  target_policy_noise: 0.2
+  target_noise_clip: 0.5
+  normalize: false
+  env_kwargs:
+    evader_training_scale: "0.5+1+1"
+    max_steps: 1000
+    observation: neighbours_speed
+    evader: voronoi+flee
+    condition: 3+1+1
