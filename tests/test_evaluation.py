@@ -298,3 +298,35 @@ def test_a_subset_of_a_mixture_of_conditions_is_refused():
         _subset(mixed, np.array([True, False, True, True]))
     single = make_simulator(3, n_arenas=4)
     assert _subset(single, np.array([True, False, True, True])).n_arenas == 3
+
+
+def test_a_model_is_read_with_the_observation_its_run_config_names(tmp_path):
+    """The run's config.yml (beside the model, or above checkpoints/) names the observation the model was trained
+    on: it is the one the model is read with, a kind of another size is refused naming the file, and without a
+    config (or with one that is not a pursuit-evasion run's) the kind is told from the size."""
+    from sb3_maddpg import MADDPG
+
+    env = PursuitEvasionVecEnv(n_envs=1, seed=0, reward="encircle", observation="neighbours_speed")
+    model = MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs={"net_arch": [8]}, seed=0)
+    (tmp_path / "checkpoints").mkdir()
+    model.save(tmp_path / "checkpoints" / "model_10_steps.zip")
+
+    def write_config(env_kwargs, env_id="PursuitEvasion-Encircle-C3-v0"):
+        (tmp_path / "config.yml").write_text(json.dumps({env_id: {"n_timesteps": 10, "env_kwargs": env_kwargs}}))
+
+    checkpoint = tmp_path / "checkpoints" / "model_10_steps.zip"
+    write_config({"observation": "neighbours_speed", "condition": "3+1+1"})
+    assert load_pursuer_policy(checkpoint).observation == "neighbours_speed"
+    write_config({"observation": "angular"})  # 19 values, the model reads 13
+    with pytest.raises(ValueError, match=r"observation 'angular' has 19 values per pursuer with 3 pursuers; the model"):
+        load_pursuer_policy(checkpoint)
+    write_config({})  # the Encircle id's reward comes with eq. 13 (11 values)
+    with pytest.raises(ValueError, match="observation 'paper' has 11 values"):
+        load_pursuer_policy(checkpoint)
+    write_config({"observation": "sideways"})
+    with pytest.raises(ValueError, match=r"config\.yml: unknown observation 'sideways'"):
+        load_pursuer_policy(checkpoint)
+    write_config({"observation": "angular"}, env_id="Pendulum-v1")  # not a pursuit-evasion run: the size tells
+    assert load_pursuer_policy(checkpoint).observation == "neighbours_speed"
+    (tmp_path / "config.yml").unlink()
+    assert load_pursuer_policy(checkpoint).observation == "neighbours_speed"

@@ -14,10 +14,17 @@ from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
+import yaml
 
 from pursuit_evasion.config import ArenaConfig
 from pursuit_evasion.geometry import wrap_angle
-from pursuit_evasion.observations import N_INDEPENDENT_OBSERVATIONS, OBSERVATION_KINDS, observation_dim
+from pursuit_evasion.observations import (
+    N_INDEPENDENT_OBSERVATIONS,
+    OBSERVATION_KINDS,
+    check_observation,
+    observation_dim,
+)
+from pursuit_evasion.registration import is_pursuit_evasion_id, registered_kwargs
 from pursuit_evasion.scripted import SCRIPTED_POLICIES, make_scripted_policy
 from sb3_maddpg.application.safe_loading import load_policy_without_unpickling, load_vecnormalize_without_unpickling
 from sb3_maddpg.common.utils import resolve_device
@@ -31,6 +38,7 @@ __all__ = [
     "ScriptedPursuerPolicy",
     "decode_poses",
     "infer_observation_kind",
+    "trained_observation",
     "load_pursuer_policy",
     "resolve_model_path",
 ]
@@ -206,9 +214,17 @@ class ModelPursuerPolicy:
     :param policy: the model or policy; its ``observation_space`` (``Box(N, obs_dim)``) tells the observation kind.
     :param name: label in result tables.
     :param normalizer: observation normalisation the model was trained with (``VecNormalize``), if any.
+    :param observation: the observation kind the model was trained on (:meth:`load` reads it from the run's
+        ``config.yml``); its size must be the model's. ``None``: told from the size (:func:`infer_observation_kind`).
     """
 
-    def __init__(self, policy: Any, name: str = "model", normalizer: ObservationNormalizer | None = None) -> None:
+    def __init__(
+        self,
+        policy: Any,
+        name: str = "model",
+        normalizer: ObservationNormalizer | None = None,
+        observation: str | None = None,
+    ) -> None:
         space = getattr(policy, "observation_space", None)
         shape = getattr(space, "shape", None)
         if shape is None or len(shape) != 2:
@@ -217,7 +233,14 @@ class ModelPursuerPolicy:
         self.name = name
         self.normalizer = normalizer
         self.n_pursuers = int(shape[0])
-        self.observation: str | None = infer_observation_kind(int(shape[1]), self.n_pursuers)
+        if observation is None:
+            observation = infer_observation_kind(int(shape[1]), self.n_pursuers)
+        elif observation_dim(observation, self.n_pursuers) != int(shape[1]):
+            raise ValueError(
+                f"{name}: observation {observation!r} has {observation_dim(observation, self.n_pursuers)} values per "
+                f"pursuer with {self.n_pursuers} pursuers; the model reads {int(shape[1])}"
+            )
+        self.observation: str | None = observation
         if self.observation == "standard" and self._shared_without_id and self.n_pursuers == 3:
             # With 3 pursuers "standard" is "neighbours" (the same values); reading it as "neighbours" lets the
             # shared actor drive any number of pursuers.
@@ -243,7 +266,9 @@ class ModelPursuerPolicy:
         policy = load_policy(path, device=device) if trust_model else load_policy_without_unpickling(path, device)
         stats = _find_vecnormalize(path)
         normalizer = ObservationNormalizer.load(stats, trust_model) if stats is not None else None
-        return cls(policy, name=name or _model_label(path), normalizer=normalizer)
+        return cls(
+            policy, name=name or _model_label(path), normalizer=normalizer, observation=trained_observation(path)
+        )
 
     def act(
         self, observations: np.ndarray, pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig
@@ -305,6 +330,37 @@ class ModelPursuerPolicy:
 def _model_label(path: Path) -> str:
     stem = path.stem
     return f"{path.parent.name}/{stem}" if stem in ("best_model", "final_model") and path.parent.name else stem
+
+
+def trained_observation(model_path: str | Path) -> str | None:
+    """The observation kind a model was trained on, from its run's ``config.yml`` (the hyperparameters rl-zoo and
+    ``sb3-maddpg train`` write into the run directory and ``trained_agents/`` ship: ``{env id: {..., env_kwargs:
+    {observation: ...}}}``), beside the model or above its ``checkpoints/``: the ``env_kwargs``' observation, else
+    the reward's own (:func:`~pursuit_evasion.observations.check_observation`, the reward from ``env_kwargs`` or the
+    env id's registration). ``None`` where there is no such file (or it is not one entry of a pursuit-evasion
+    id), so the kind is told from the size; a file of that shape with a bad kind raises ``ValueError`` naming it."""
+    model_path = Path(model_path)
+    for config_path in (model_path.parent / "config.yml", model_path.parent.parent / "config.yml"):
+        if not config_path.is_file():
+            continue
+        try:
+            config = yaml.safe_load(config_path.read_text())
+        except (OSError, yaml.YAMLError):
+            return None
+        if not isinstance(config, dict) or len(config) != 1:
+            return None
+        ((env_id, hyperparams),) = config.items()
+        if not isinstance(env_id, str) or not is_pursuit_evasion_id(env_id) or not isinstance(hyperparams, dict):
+            return None
+        env_kwargs = hyperparams.get("env_kwargs") or {}
+        if not isinstance(env_kwargs, dict):
+            raise ValueError(f"{config_path}: env_kwargs must be a mapping, got {env_kwargs!r}")
+        reward = env_kwargs.get("reward", registered_kwargs(env_id).get("reward", "encircle"))
+        try:
+            return check_observation(env_kwargs.get("observation"), reward)
+        except ValueError as exc:
+            raise ValueError(f"{config_path}: {exc}") from None
+    return None
 
 
 def _find_vecnormalize(model_path: Path) -> Path | None:

@@ -94,7 +94,7 @@ def _with(path: list, value) -> dict:
         (["robots", 3, "evader_mode"], "remote", [r"robots\[3\].evader_mode", "'scripted' or 'tracked'", "'remote'"]),
         (["robots", 0, "tag_id"], -1, [r"robots\[0\].tag_id", "greater than or equal to 0", "got -1"]),
         (["scenario", "condition"], 4, ["scenario.condition", "1, 2 or 3", "got 4"]),
-        (["scenario", "observation"], "full", ["scenario.observation", "'angular' or 'neighbours'"]),
+        (["scenario", "observation"], "full", ["scenario.observation", "'neighbours' or 'neighbours_speed'"]),
         (["speeds", "pursuer"], "fast", ["speeds.pursuer", "'auto' or a number"]),
         (["speeds", "margin"], 1.5, ["speeds.margin", "less than or equal to 1", "got 1.5"]),
         (["control", "rate"], -5, ["control.rate", "greater than 0", "got -5"]),
