@@ -306,27 +306,46 @@ def test_a_model_is_read_with_the_observation_its_run_config_names(tmp_path):
     config (or with one that is not a pursuit-evasion run's) the kind is told from the size."""
     from sb3_maddpg import MADDPG
 
-    env = PursuitEvasionVecEnv(n_envs=1, seed=0, reward="encircle", observation="neighbours_speed")
+    env = PursuitEvasionVecEnv(n_envs=1, seed=0, reward="standard")  # 12 values: "standard" by its size
     model = MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs={"net_arch": [8]}, seed=0)
-    (tmp_path / "checkpoints").mkdir()
-    model.save(tmp_path / "checkpoints" / "model_10_steps.zip")
+    for folder in ("checkpoints", "exports"):
+        (tmp_path / folder).mkdir()
+        model.save(tmp_path / folder / "model.zip")
+    model.save(tmp_path / "best_model.zip")
+    checkpoint, beside, elsewhere = (
+        tmp_path / "checkpoints/model.zip",
+        tmp_path / "best_model.zip",
+        tmp_path / "exports/model.zip",
+    )
 
     def write_config(env_kwargs, env_id="PursuitEvasion-Encircle-C3-v0"):
         (tmp_path / "config.yml").write_text(json.dumps({env_id: {"n_timesteps": 10, "env_kwargs": env_kwargs}}))
 
-    checkpoint = tmp_path / "checkpoints" / "model_10_steps.zip"
-    write_config({"observation": "neighbours_speed", "condition": "3+1+1"})
-    assert load_pursuer_policy(checkpoint).observation == "neighbours_speed"
-    write_config({"observation": "angular"})  # 19 values, the model reads 13
-    with pytest.raises(ValueError, match=r"observation 'angular' has 19 values per pursuer with 3 pursuers; the model"):
+    # "neighbours" has "standard"'s size with 3 pursuers: only the config can tell it
+    write_config({"observation": "neighbours", "condition": "3+1+1"})
+    assert load_pursuer_policy(checkpoint).observation == "neighbours"
+    assert load_pursuer_policy(beside).observation == "neighbours"
+    assert load_pursuer_policy(elsewhere).observation == "standard"  # a run's config is read above checkpoints/ only
+    write_config({"reward": "standard"}, env_id="PursuitEvasion-v0")  # the reward's own observation
+    assert load_pursuer_policy(beside).observation == "standard"
+    write_config({"observation": "angular"})  # 19 values, the model reads 12
+    with pytest.raises(ValueError, match=r"config\.yml \(the run of .*observation 'angular' has 19 values per pursuer"):
         load_pursuer_policy(checkpoint)
     write_config({})  # the Encircle id's reward comes with eq. 13 (11 values)
     with pytest.raises(ValueError, match="observation 'paper' has 11 values"):
-        load_pursuer_policy(checkpoint)
+        load_pursuer_policy(beside)
     write_config({"observation": "sideways"})
     with pytest.raises(ValueError, match=r"config\.yml: unknown observation 'sideways'"):
         load_pursuer_policy(checkpoint)
-    write_config({"observation": "angular"}, env_id="Pendulum-v1")  # not a pursuit-evasion run: the size tells
-    assert load_pursuer_policy(checkpoint).observation == "neighbours_speed"
+    (tmp_path / "config.yml").write_text("PursuitEvasion-v0:\n  env_kwargs: [observation, neighbours]\n")
+    with pytest.raises(ValueError, match=r"config\.yml: env_kwargs must be a mapping"):
+        load_pursuer_policy(checkpoint)
+    # not a pursuit-evasion run's config, or rl_zoo3's OrderedDict form: the size tells
+    write_config({"observation": "neighbours"}, env_id="Pendulum-v1")
+    assert load_pursuer_policy(checkpoint).observation == "standard"
+    (tmp_path / "config.yml").write_text(
+        "!!python/object/apply:collections.OrderedDict\n- - - env_kwargs\n    - observation: neighbours\n"
+    )
+    assert load_pursuer_policy(checkpoint).observation == "standard"
     (tmp_path / "config.yml").unlink()
-    assert load_pursuer_policy(checkpoint).observation == "neighbours_speed"
+    assert load_pursuer_policy(checkpoint).observation == "standard"

@@ -309,3 +309,6 @@ def test_neighbours_speed_gives_each_arena_of_a_mixture_its_own_conditions_speed
     np.testing.assert_allclose(obs[..., 12], np.repeat(expected[:, None], 3, axis=1), atol=1e-6)
     obs, *_ = env.step(np.zeros((6, 3), dtype=np.float32))
     np.testing.assert_allclose(obs[..., 12], np.repeat(expected[:, None], 3, axis=1), atol=1e-6)
+    env.env_method("set_evader_training_scale", 0.75)  # the curriculum's path: the turn rates change, not the speeds
+    obs, *_ = env.step(np.zeros((6, 3), dtype=np.float32))
+    np.testing.assert_allclose(obs[..., 12], np.repeat(expected[:, None], 3, axis=1), atol=1e-6)

@@ -209,7 +209,8 @@ def run_episodes(
     :param policy: the pursuers' policy (see :mod:`sb3_maddpg.application.policies`).
     :param config: the scenario (its ``evader_training_scale`` is used as given).
     :param reward: ``"encircle"`` or ``"standard"``: the reward of the returns, and the observation the policy
-        gets unless the policy names its own (``policy.observation``, e.g. a model's, inferred from its size).
+        gets unless the policy names its own (``policy.observation``, e.g. a model's: its run's ``config.yml``,
+        else told from its size).
     :param evader: evader name or callable.
     :param n_episodes: number of episodes (> 0).
     :param seed: base seed (>= 0); episode ``k`` starts from :func:`episode_rng` ``(seed, k)``.

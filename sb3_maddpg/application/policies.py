@@ -38,6 +38,7 @@ __all__ = [
     "ScriptedPursuerPolicy",
     "decode_poses",
     "infer_observation_kind",
+    "run_config_path",
     "trained_observation",
     "load_pursuer_policy",
     "resolve_model_path",
@@ -211,11 +212,13 @@ class ObservationNormalizer:
 class ModelPursuerPolicy:
     """A trained policy (an SB3 model or policy with ``predict``, e.g. ``MADDPGPolicy``), deterministic.
 
-    :param policy: the model or policy; its ``observation_space`` (``Box(N, obs_dim)``) tells the observation kind.
+    :param policy: the model or policy; its ``observation_space`` is ``Box(N, obs_dim)``.
     :param name: label in result tables.
     :param normalizer: observation normalisation the model was trained with (``VecNormalize``), if any.
     :param observation: the observation kind the model was trained on (:meth:`load` reads it from the run's
-        ``config.yml``); its size must be the model's. ``None``: told from the size (:func:`infer_observation_kind`).
+        ``config.yml``, :func:`trained_observation`); its size must be the model's. ``None``: told from the size
+        (:func:`infer_observation_kind`). With 3 pursuers a shared actor without index on ``"standard"`` is read as
+        ``"neighbours"`` (the same values), so that it drives any number of pursuers.
     """
 
     def __init__(
@@ -266,9 +269,14 @@ class ModelPursuerPolicy:
         policy = load_policy(path, device=device) if trust_model else load_policy_without_unpickling(path, device)
         stats = _find_vecnormalize(path)
         normalizer = ObservationNormalizer.load(stats, trust_model) if stats is not None else None
-        return cls(
-            policy, name=name or _model_label(path), normalizer=normalizer, observation=trained_observation(path)
-        )
+        config_path = run_config_path(path)
+        observation = trained_observation(config_path) if config_path is not None else None
+        try:
+            return cls(policy, name=name or _model_label(path), normalizer=normalizer, observation=observation)
+        except ValueError as exc:
+            if observation is None:
+                raise
+            raise ValueError(f"{config_path} (the run of {path}): {exc}") from None
 
     def act(
         self, observations: np.ndarray, pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig
@@ -332,35 +340,46 @@ def _model_label(path: Path) -> str:
     return f"{path.parent.name}/{stem}" if stem in ("best_model", "final_model") and path.parent.name else stem
 
 
-def trained_observation(model_path: str | Path) -> str | None:
-    """The observation kind a model was trained on, from its run's ``config.yml`` (the hyperparameters rl-zoo and
-    ``sb3-maddpg train`` write into the run directory and ``trained_agents/`` ship: ``{env id: {..., env_kwargs:
-    {observation: ...}}}``), beside the model or above its ``checkpoints/``: the ``env_kwargs``' observation, else
-    the reward's own (:func:`~pursuit_evasion.observations.check_observation`, the reward from ``env_kwargs`` or the
-    env id's registration). ``None`` where there is no such file (or it is not one entry of a pursuit-evasion
-    id), so the kind is told from the size; a file of that shape with a bad kind raises ``ValueError`` naming it."""
+def run_config_path(model_path: str | Path) -> Path | None:
+    """The ``config.yml`` of a model's run: beside the model (a run directory's ``best_model.zip`` and
+    ``final_model.zip``, a ``trained_agents/`` folder), or one folder up for a model in ``checkpoints/``."""
     model_path = Path(model_path)
-    for config_path in (model_path.parent / "config.yml", model_path.parent.parent / "config.yml"):
-        if not config_path.is_file():
-            continue
-        try:
-            config = yaml.safe_load(config_path.read_text())
-        except (OSError, yaml.YAMLError):
-            return None
-        if not isinstance(config, dict) or len(config) != 1:
-            return None
-        ((env_id, hyperparams),) = config.items()
-        if not isinstance(env_id, str) or not is_pursuit_evasion_id(env_id) or not isinstance(hyperparams, dict):
-            return None
-        env_kwargs = hyperparams.get("env_kwargs") or {}
-        if not isinstance(env_kwargs, dict):
-            raise ValueError(f"{config_path}: env_kwargs must be a mapping, got {env_kwargs!r}")
-        reward = env_kwargs.get("reward", registered_kwargs(env_id).get("reward", "encircle"))
-        try:
-            return check_observation(env_kwargs.get("observation"), reward)
-        except ValueError as exc:
-            raise ValueError(f"{config_path}: {exc}") from None
-    return None
+    beside = model_path.parent / "config.yml"
+    if beside.is_file():
+        return beside
+    above = model_path.parent.parent / "config.yml"
+    return above if model_path.parent.name == "checkpoints" and above.is_file() else None
+
+
+def trained_observation(config_path: str | Path) -> str | None:
+    """The observation kind a run's ``config.yml`` (:func:`run_config_path`) trained on: ``sb3-maddpg train`` writes
+    it as ``{env id: {..., env_kwargs: {observation: ...}}}``, and ``trained_agents/`` ship it. The ``env_kwargs``'
+    observation, else the reward's own (:func:`~pursuit_evasion.observations.check_observation`; the reward from
+    ``env_kwargs`` or the env id's registration).
+
+    :return: ``None`` for a file that is not one entry of a pursuit-evasion id in plain YAML (e.g. rl_zoo3's own,
+        which it writes as a ``!!python/object/apply:collections.OrderedDict`` under ``<run>/<env id>/``): the
+        kind is then told from the size.
+    :raises ValueError: naming the file, for a file of that shape with a bad ``env_kwargs`` or observation kind.
+    """
+    config_path = Path(config_path)
+    try:
+        config = yaml.safe_load(config_path.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        return None
+    if not isinstance(config, dict) or len(config) != 1:
+        return None
+    ((env_id, hyperparams),) = config.items()
+    if not isinstance(env_id, str) or not is_pursuit_evasion_id(env_id) or not isinstance(hyperparams, dict):
+        return None
+    env_kwargs = hyperparams.get("env_kwargs") or {}
+    if not isinstance(env_kwargs, dict):
+        raise ValueError(f"{config_path}: env_kwargs must be a mapping, got {env_kwargs!r}")
+    reward = env_kwargs.get("reward", registered_kwargs(env_id).get("reward", "encircle"))
+    try:
+        return check_observation(env_kwargs.get("observation"), reward)
+    except ValueError as exc:
+        raise ValueError(f"{config_path}: {exc}") from None
 
 
 def _find_vecnormalize(model_path: Path) -> Path | None:

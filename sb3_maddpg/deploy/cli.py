@@ -59,7 +59,11 @@ def configure_parser(parser: argparse.ArgumentParser) -> argparse.ArgumentParser
     parser.add_argument("--episodes", type=int, default=1, help="number of episodes (default 1)")
     parser.add_argument("--log", help="episode log: a .npz file (one episode) or a directory")
     parser.add_argument("--seed", type=int, help="seed of the simulated fleet and starts (default: YAML)")
-    parser.add_argument("--observation", choices=OBSERVATION_KINDS, help="the model's observation (default: inferred)")
+    parser.add_argument(
+        "--observation",
+        choices=OBSERVATION_KINDS,
+        help="the model's observation (default: its run's config.yml, else told from its size)",
+    )
     parser.add_argument(
         "--trust-model",
         action="store_true",

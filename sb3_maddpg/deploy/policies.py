@@ -29,7 +29,8 @@ def make_policy(
     :param model: the MADDPG zip, read without unpickling unless ``trust_model`` (see docs/security.md).
     :param scripted: ``"pure_pursuit"`` or ``"encircle"``.
     :param observation: the observation the model must read, if the caller names one (``--observation``): a
-        model that reads another is refused; ``None``: the model's own (inferred from its size).
+        model that reads another is refused; ``None``: the model's own (its run's ``config.yml``, else told from
+        its size).
     :param trust_model: read the zip by full unpickling (only for files you trust).
     """
     if (model is None) == (scripted is None):
