@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
@@ -101,3 +102,54 @@ def test_bench_peers_untimed_budget_is_an_error():
     result = _completed("bench_peers.py", "--batched-steps", "400", "--only", "sb3-maddpg", timeout=60)
     assert result.returncode == 2
     assert "--batched-steps 400 must exceed --learning-starts 2000" in result.stderr
+
+
+def test_diagnose_speed_value_forces_the_value_the_actor_reads(tmp_path):
+    """On an untrained "neighbours_speed" model (its run's config.yml beside it): a row per condition and value;
+    a model of another observation is refused by name."""
+    import json
+
+    from pursuit_evasion import PursuitEvasionVecEnv
+    from sb3_maddpg import MADDPG
+
+    for observation in ("neighbours_speed", "standard"):
+        env = PursuitEvasionVecEnv(n_envs=1, seed=0, observation=observation)
+        run = tmp_path / observation
+        run.mkdir()
+        MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs={"net_arch": [8]}, seed=0).save(run / "best_model.zip")
+        config = {"PursuitEvasion-Encircle-C3-v0": {"env_kwargs": {"observation": observation}}}
+        (run / "config.yml").write_text(json.dumps(config))
+    out = _run("diagnose_speed_value.py", str(tmp_path / "neighbours_speed"), "--episodes", "2", "--max-steps", "20")
+    rows = [line for line in out.splitlines() if "neighbours_speed |" in line]
+    assert [row.split("|")[2:4] for row in rows] == [
+        [" 1 ", " its own "],
+        [" 1 ", " 0 "],
+        [" 1 ", " 1 "],
+        [" 3 ", " its own "],
+        [" 3 ", " 0 "],
+        [" 3 ", " 1 "],
+    ]
+    refused = _completed("diagnose_speed_value.py", str(tmp_path / "standard"), "--episodes", "1")
+    assert refused.returncode != 0 and "reads 'standard', not 'neighbours_speed'" in refused.stderr
+
+
+def test_forced_speed_policy_acts_on_the_forced_value(tmp_path):
+    import importlib.util
+
+    from pursuit_evasion import PursuitEvasionVecEnv, make_config
+    from sb3_maddpg import MADDPG
+    from sb3_maddpg.application.policies import load_pursuer_policy
+
+    spec = importlib.util.spec_from_file_location("diagnose_speed_value", BENCHMARKS / "diagnose_speed_value.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    env = PursuitEvasionVecEnv(n_envs=4, seed=0, observation="neighbours_speed", condition=3)
+    MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs={"net_arch": [8]}, seed=0).save(tmp_path / "m.zip")
+    model = load_pursuer_policy(tmp_path / "m.zip")
+    obs, config = env.reset(), make_config(3)
+    poses, evader = env.simulator.pursuers, env.simulator.evader
+    forced = module.ForcedSpeedPolicy(model, 0.0).act(obs, poses, evader, config)
+    told = obs.copy()
+    told[..., 12] = 0.0
+    np.testing.assert_array_equal(forced, model.act(told, poses, evader, config))
+    assert not np.allclose(forced, model.act(obs, poses, evader, config))  # the value reaches the actor
