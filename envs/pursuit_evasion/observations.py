@@ -107,14 +107,8 @@ OBSERVATION_KINDS: tuple[str, ...] = (
 )
 
 #: The kinds whose size does not depend on N: one shared actor trained with one N can drive another.
-N_INDEPENDENT_OBSERVATIONS: tuple[str, ...] = (
-    "body",
-    "pooled",
-    "relative",
-    "nearest",
-    "angular",
-    "neighbours",
-    "neighbours_speed",
+N_INDEPENDENT_OBSERVATIONS: tuple[str, ...] = tuple(
+    kind for kind in OBSERVATION_KINDS if kind not in ("paper", "standard")
 )
 
 
