@@ -335,7 +335,7 @@ def test_a_model_is_read_with_the_observation_its_run_config_names(tmp_path):
     with pytest.raises(ValueError, match="observation 'paper' has 11 values"):
         load_pursuer_policy(beside)
     write_config({"observation": "sideways"})
-    with pytest.raises(ValueError, match=r"config\.yml: unknown observation 'sideways'"):
+    with pytest.raises(ValueError, match=r"config\.yml: env_kwargs\.observation must be one of .*, got 'sideways'"):
         load_pursuer_policy(checkpoint)
     (tmp_path / "config.yml").write_text("PursuitEvasion-v0:\n  env_kwargs: [observation, neighbours]\n")
     with pytest.raises(ValueError, match=r"config\.yml: env_kwargs must be a mapping"):

@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
-import yaml
 
 from pursuit_evasion.config import ArenaConfig
 from pursuit_evasion.geometry import wrap_angle
@@ -24,8 +23,10 @@ from pursuit_evasion.observations import (
     check_observation,
     observation_dim,
 )
-from pursuit_evasion.registration import is_pursuit_evasion_id, registered_kwargs
+from pursuit_evasion.registration import is_pursuit_evasion_id
 from pursuit_evasion.scripted import SCRIPTED_POLICIES, make_scripted_policy
+from sb3_maddpg.application.config_checks import ConfigError
+from sb3_maddpg.application.run_config import RunConfig, load_yaml, validate_env_kwargs
 from sb3_maddpg.application.safe_loading import load_policy_without_unpickling, load_vecnormalize_without_unpickling
 from sb3_maddpg.common.utils import resolve_device
 from sb3_maddpg.maddpg import load_policy
@@ -96,10 +97,11 @@ def decode_poses(observations: np.ndarray, config: ArenaConfig) -> tuple[np.ndar
     pursuers = np.empty(obs.shape[:2] + (3,))
     pursuers[..., :2] = obs[..., 0:2] * radius
     kind = infer_observation_kind(obs.shape[2], obs.shape[1])
+    if kind == "neighbours_speed":  # "neighbours" and the evader's speed as the last value
+        obs, kind = obs[..., :-1], "neighbours"
     evader = np.empty((obs.shape[0], 3))
-    if kind in N_INDEPENDENT_OBSERVATIONS and kind not in (
-        "neighbours",
-        "neighbours_speed",
+    if (
+        kind in N_INDEPENDENT_OBSERVATIONS and kind != "neighbours"
     ):  # headings as cos/sin; the evader in pursuer 0's frame
         first = 12 if kind in ("nearest", "angular") else 4  # forward, left, cos and sin of its relative heading
         pursuers[..., 2] = np.arctan2(obs[..., 3], obs[..., 2])
@@ -115,9 +117,7 @@ def decode_poses(observations: np.ndarray, config: ArenaConfig) -> tuple[np.ndar
         evader[:, 2] = obs[:, 0, 5] * np.pi
         return pursuers, evader
     # standard and neighbours: the evader is the last "other" agent of pursuer 0, in its body frame scaled by 1 / (2R)
-    # (neighbours_speed: before the speed value)
-    last = obs[:, 0, :-1] if kind == "neighbours_speed" else obs[:, 0]
-    forward, left, heading = last[:, -3] * config.max_distance, last[:, -2] * config.max_distance, last[:, -1]
+    forward, left, heading = obs[:, 0, -3] * config.max_distance, obs[:, 0, -2] * config.max_distance, obs[:, 0, -1]
     yaw = pursuers[:, 0, 2]
     evader[:, 0] = pursuers[:, 0, 0] + np.cos(yaw) * forward - np.sin(yaw) * left
     evader[:, 1] = pursuers[:, 0, 1] + np.sin(yaw) * forward + np.cos(yaw) * left
@@ -353,33 +353,26 @@ def run_config_path(model_path: str | Path) -> Path | None:
 
 def trained_observation(config_path: str | Path) -> str | None:
     """The observation kind a run's ``config.yml`` (:func:`run_config_path`) trained on: ``sb3-maddpg train`` writes
-    it as ``{env id: {..., env_kwargs: {observation: ...}}}``, and ``trained_agents/`` ship it. The ``env_kwargs``'
-    observation, else the reward's own (:func:`~pursuit_evasion.observations.check_observation`; the reward from
-    ``env_kwargs`` or the env id's registration).
+    it as ``{env id: {..., env_kwargs: {observation: ...}}}``, and ``trained_agents/`` ship it. Read with the run
+    configuration's own reader and checked by its ``env_kwargs`` validator
+    (:func:`~sb3_maddpg.application.run_config.validate_env_kwargs`); the ``env_kwargs``' observation, else the
+    reward's own (:func:`~pursuit_evasion.observations.check_observation`).
 
     :return: ``None`` for a file that is not one entry of a pursuit-evasion id in plain YAML (e.g. rl_zoo3's own,
         which it writes as a ``!!python/object/apply:collections.OrderedDict`` under ``<run>/<env id>/``): the
         kind is then told from the size.
-    :raises ValueError: naming the file, for a file of that shape with a bad ``env_kwargs`` or observation kind.
+    :raises ConfigError: naming the file, for a file of that shape whose ``env_kwargs`` the validator refuses.
     """
-    config_path = Path(config_path)
     try:
-        config = yaml.safe_load(config_path.read_text())
-    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        data = load_yaml(config_path)
+    except ConfigError:
         return None
-    if not isinstance(config, dict) or len(config) != 1:
+    if len(data) != 1 or not is_pursuit_evasion_id(next(iter(data))):
         return None
-    ((env_id, hyperparams),) = config.items()
-    if not isinstance(env_id, str) or not is_pursuit_evasion_id(env_id) or not isinstance(hyperparams, dict):
-        return None
-    env_kwargs = hyperparams.get("env_kwargs") or {}
-    if not isinstance(env_kwargs, dict):
-        raise ValueError(f"{config_path}: env_kwargs must be a mapping, got {env_kwargs!r}")
-    reward = env_kwargs.get("reward", registered_kwargs(env_id).get("reward", "encircle"))
-    try:
-        return check_observation(env_kwargs.get("observation"), reward)
-    except ValueError as exc:
-        raise ValueError(f"{config_path}: {exc}") from None
+    ((env_id, entry),) = data.items()
+    validate_env_kwargs(env_id, entry.get("env_kwargs"), str(config_path))
+    env_kwargs = RunConfig(env_id=env_id, hyperparams=entry, source=str(config_path)).env_kwargs
+    return check_observation(env_kwargs.get("observation"), env_kwargs.get("reward", "encircle"))
 
 
 def _find_vecnormalize(model_path: Path) -> Path | None:

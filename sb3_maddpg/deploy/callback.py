@@ -20,7 +20,6 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EventCallback
 
-from pursuit_evasion.observations import observation_dim
 from sb3_maddpg.application.policies import ModelPursuerPolicy
 from sb3_maddpg.deploy.clock import MonotonicClock
 from sb3_maddpg.deploy.fleet_config import (
@@ -87,17 +86,7 @@ class DeployCallback(BaseCallback):
     def _pursuer_policy(self, name: str = "model") -> ModelPursuerPolicy:
         """The model being trained as a pursuer policy, reading ``observation`` when one is given (refused unless
         it has the model's observation size, so that an override cannot feed the actors another input)."""
-        policy = ModelPursuerPolicy(self.model.policy, name=name)
-        if self.observation is not None:
-            size = int(self.model.policy.observation_space.shape[1])
-            wanted = observation_dim(self.observation, policy.n_pursuers)
-            if wanted != size:
-                raise ValueError(
-                    f"observation {self.observation!r} has {wanted} values per pursuer with {policy.n_pursuers} "
-                    f"pursuers; the model reads {size} (its own kind: {policy.observation!r})"
-                )
-            policy.observation = self.observation  # e.g. "neighbours" for a 3-pursuer "standard" model
-        return policy
+        return ModelPursuerPolicy(self.model.policy, name=name, observation=self.observation)
 
     def _fleet_config(self) -> FleetConfig:
         pursuer_policy = self._pursuer_policy()
