@@ -558,7 +558,7 @@ def run_record(args: argparse.Namespace) -> int:
         logs, names, labels = [], [], []
         for condition in args.condition:
             config = make_config(condition, **overrides)
-            reward = default_reward(policy.observation)
+            reward = default_reward(policy)
             outcome = run_episodes(policy, config, reward, args.evader, args.episodes, args.seed, record=True)
             for k, log in enumerate(outcome.logs or []):
                 name = f"c{condition}_ep{k}"

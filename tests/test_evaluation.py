@@ -349,3 +349,35 @@ def test_a_model_is_read_with_the_observation_its_run_config_names(tmp_path):
     assert load_pursuer_policy(checkpoint).observation == "standard"
     (tmp_path / "config.yml").unlink()
     assert load_pursuer_policy(checkpoint).observation == "standard"
+
+
+def test_a_models_returns_are_scored_with_the_reward_its_run_trained_with(tmp_path):
+    """A model trained with the incircle reward on the standard observation (the study's configurations) is
+    scored with the incircle reward, as its run's config.yml says; the registered id's reward counts (a
+    ``PursuitEvasion-Standard-*`` id trains the standard reward), and without a config the observation decides."""
+    from sb3_maddpg import MADDPG
+    from sb3_maddpg.application.evaluation import default_reward
+
+    env = PursuitEvasionVecEnv(n_envs=1, seed=0, reward="standard")
+    model = MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs={"net_arch": [8]}, seed=0)
+    model.save(tmp_path / "best_model.zip")
+    config_file = tmp_path / "config.yml"
+
+    config_file.write_text(json.dumps({"PursuitEvasion-Encircle-C3-v0": {"env_kwargs": {"observation": "standard"}}}))
+    trained_incircle = load_pursuer_policy(tmp_path / "best_model.zip")
+    assert (trained_incircle.observation, trained_incircle.reward) == ("standard", "encircle")
+    assert default_reward(trained_incircle) == "encircle"
+    row = evaluate_policy_on_condition(trained_incircle, condition=3, n_episodes=2, max_steps=20)
+    assert row.reward == "encircle"
+    incircle_return = row.mean_return
+    config_file.write_text(json.dumps({"PursuitEvasion-Standard-C3-v0": {"env_kwargs": {}}}))
+    trained_standard = load_pursuer_policy(tmp_path / "best_model.zip")
+    assert trained_standard.reward == "standard"
+    row = evaluate_policy_on_condition(trained_standard, condition=3, n_episodes=2, max_steps=20)
+    assert row.reward == "standard"
+    assert row.mean_return != incircle_return  # the same episodes, another reward
+    config_file.unlink()
+    assert load_pursuer_policy(tmp_path / "best_model.zip").reward is None
+    assert default_reward(load_pursuer_policy(tmp_path / "best_model.zip")) == "standard"  # by the observation
+    with pytest.raises(ValueError, match="unknown reward 'incircle'"):
+        ModelPursuerPolicy(model.policy, reward="incircle")

@@ -340,10 +340,15 @@ def summarize(
     )
 
 
-def default_reward(observation: str | None) -> str:
-    """The reward a policy reading ``observation`` is scored with by default: ``"standard"`` for the standard
-    solution's observation, the incircle reward (``"encircle"``) for every other (and for scripted policies)."""
-    return "standard" if observation == "standard" else "encircle"
+def default_reward(policy: PursuerPolicy) -> str:
+    """The reward a policy's returns are scored with by default: the one it was trained with (``policy.reward``, a
+    model's from its run's ``config.yml``); without one, the one its observation comes with: ``"standard"`` for the
+    standard solution's observation, the incircle reward (``"encircle"``) for every other (and for scripted
+    policies)."""
+    trained = getattr(policy, "reward", None)
+    if trained is not None:
+        return trained
+    return "standard" if policy.observation == "standard" else "encircle"
 
 
 def evaluate_policy_on_condition(
@@ -363,8 +368,8 @@ def evaluate_policy_on_condition(
     :param n_episodes: episodes (paper: 500).
     :param seed: base seed of the starts.
     :param evader: evader name (paper: ``"voronoi"``).
-    :param reward: the reward of the returns; default the one the policy's observation comes with
-        (``"standard"`` for the standard observation, else ``"encircle"``).
+    :param reward: the reward of the returns; default the one the policy was trained with, else the one its
+        observation comes with (:func:`default_reward`).
     :param log_dir: write every episode's log there as ``c<condition>_ep<k>.npz``.
     :param config_overrides: other scenario fields (``n_pursuers``, ``max_steps`` ...); ``evader_training_scale``
         is refused (the protocol uses the full-strength evader).
@@ -376,7 +381,7 @@ def evaluate_policy_on_condition(
     if condition is not None and condition not in CONDITIONS:
         raise ValueError(f"unknown condition {condition!r}; expected one of {sorted(CONDITIONS)}")
     config = make_config(condition, **config_overrides)
-    kind = reward or default_reward(policy.observation)
+    kind = reward or default_reward(policy)
     start = time.perf_counter()
     outcomes = run_episodes(policy, config, kind, evader, n_episodes, seed, record=log_dir is not None)
     wall = time.perf_counter() - start

@@ -15,7 +15,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from pursuit_evasion.config import ArenaConfig
+from pursuit_evasion.config import REWARD_KINDS, ArenaConfig
 from pursuit_evasion.geometry import wrap_angle
 from pursuit_evasion.observations import (
     N_INDEPENDENT_OBSERVATIONS,
@@ -40,7 +40,7 @@ __all__ = [
     "decode_poses",
     "infer_observation_kind",
     "run_config_path",
-    "trained_observation",
+    "trained_scenario",
     "load_pursuer_policy",
     "resolve_model_path",
 ]
@@ -53,7 +53,8 @@ SCRIPTED_POLICY_NAMES: tuple[str, ...] = tuple(sorted(SCRIPTED_POLICIES))
 class PursuerPolicy(Protocol):
     """What evaluation, recording and the deploy loop drive: ``name`` (for tables), ``observation`` (the
     observation kind the policy reads, :data:`~pursuit_evasion.observations.OBSERVATION_KINDS`, or ``None`` when it
-    reads only poses), :meth:`check_pursuer_count` and :meth:`act`."""
+    reads only poses), :meth:`check_pursuer_count` and :meth:`act`. Optionally ``reward``: the reward it was trained
+    with, which evaluation then scores its returns with (a model's, from its run's ``config.yml``)."""
 
     name: str
     observation: str | None
@@ -135,6 +136,7 @@ class ScriptedPursuerPolicy:
     """
 
     observation: str | None = None
+    reward: str | None = None  # trained with none: scored with the incircle reward by default
 
     def __init__(self, name: str, config: ArenaConfig | None = None) -> None:
         self.name = name
@@ -216,9 +218,12 @@ class ModelPursuerPolicy:
     :param name: label in result tables.
     :param normalizer: observation normalisation the model was trained with (``VecNormalize``), if any.
     :param observation: the observation kind the model was trained on (:meth:`load` reads it from the run's
-        ``config.yml``, :func:`trained_observation`); its size must be the model's. ``None``: told from the size
+        ``config.yml``, :func:`trained_scenario`); its size must be the model's. ``None``: told from the size
         (:func:`infer_observation_kind`). With 3 pursuers a shared actor without index on ``"standard"`` is read as
         ``"neighbours"`` (the same values), so that it drives any number of pursuers.
+    :param reward: the reward the model was trained with (:meth:`load` reads it from the run's ``config.yml``,
+        :func:`trained_scenario`): what evaluation scores its returns with by default
+        (:func:`~sb3_maddpg.application.evaluation.default_reward`). ``None``: unknown.
     """
 
     def __init__(
@@ -227,7 +232,10 @@ class ModelPursuerPolicy:
         name: str = "model",
         normalizer: ObservationNormalizer | None = None,
         observation: str | None = None,
+        reward: str | None = None,
     ) -> None:
+        if reward is not None and reward not in REWARD_KINDS:
+            raise ValueError(f"{name}: unknown reward {reward!r}; expected None or one of {list(REWARD_KINDS)}")
         space = getattr(policy, "observation_space", None)
         shape = getattr(space, "shape", None)
         if shape is None or len(shape) != 2:
@@ -244,6 +252,7 @@ class ModelPursuerPolicy:
                 f"pursuer with {self.n_pursuers} pursuers; the model reads {int(shape[1])}"
             )
         self.observation: str | None = observation
+        self.reward = reward
         if self.observation == "standard" and self._shared_without_id and self.n_pursuers == 3:
             # With 3 pursuers "standard" is "neighbours" (the same values); reading it as "neighbours" lets the
             # shared actor drive any number of pursuers.
@@ -270,9 +279,11 @@ class ModelPursuerPolicy:
         stats = _find_vecnormalize(path)
         normalizer = ObservationNormalizer.load(stats, trust_model) if stats is not None else None
         config_path = run_config_path(path)
-        observation = trained_observation(config_path) if config_path is not None else None
+        observation, reward = (trained_scenario(config_path) if config_path is not None else None) or (None, None)
         try:
-            return cls(policy, name=name or _model_label(path), normalizer=normalizer, observation=observation)
+            return cls(
+                policy, name=name or _model_label(path), normalizer=normalizer, observation=observation, reward=reward
+            )
         except ValueError as exc:
             if observation is None:
                 raise
@@ -351,16 +362,18 @@ def run_config_path(model_path: str | Path) -> Path | None:
     return above if model_path.parent.name == "checkpoints" and above.is_file() else None
 
 
-def trained_observation(config_path: str | Path) -> str | None:
-    """The observation kind a run's ``config.yml`` (:func:`run_config_path`) trained on: ``sb3-maddpg train`` writes
-    it as ``{env id: {..., env_kwargs: {observation: ...}}}``, and ``trained_agents/`` ship it. Read with the run
-    configuration's own reader and checked by its ``env_kwargs`` validator
-    (:func:`~sb3_maddpg.application.run_config.validate_env_kwargs`); the ``env_kwargs``' observation, else the
-    reward's own (:func:`~pursuit_evasion.observations.check_observation`).
+def trained_scenario(config_path: str | Path) -> tuple[str, str] | None:
+    """The observation kind and the reward a run's ``config.yml`` (:func:`run_config_path`) trained with:
+    ``sb3-maddpg train`` writes it as ``{env id: {..., env_kwargs: {observation: ..., reward: ...}}}``, and
+    ``trained_agents/`` ship it. Read with the run configuration's own reader and checked by its ``env_kwargs``
+    validator (:func:`~sb3_maddpg.application.run_config.validate_env_kwargs`); the id's registered kwargs come first
+    (a ``PursuitEvasion-Standard-*`` id trains the standard reward), then the entry's ``env_kwargs``; a missing
+    reward is the env's default (``"encircle"``), a missing observation the reward's own
+    (:func:`~pursuit_evasion.observations.check_observation`).
 
-    :return: ``None`` for a file that is not one entry of a pursuit-evasion id in plain YAML (e.g. rl_zoo3's own,
-        which it writes as a ``!!python/object/apply:collections.OrderedDict`` under ``<run>/<env id>/``): the
-        kind is then told from the size.
+    :return: ``(observation, reward)``, or ``None`` for a file that is not one entry of a pursuit-evasion id in
+        plain YAML (e.g. rl_zoo3's own, which it writes as a ``!!python/object/apply:collections.OrderedDict``
+        under ``<run>/<env id>/``): the kind is then told from the size, and the reward from the kind.
     :raises ConfigError: naming the file, for a file of that shape whose ``env_kwargs`` the validator refuses.
     """
     try:
@@ -372,7 +385,8 @@ def trained_observation(config_path: str | Path) -> str | None:
     ((env_id, entry),) = data.items()
     validate_env_kwargs(env_id, entry.get("env_kwargs"), str(config_path))
     env_kwargs = RunConfig(env_id=env_id, hyperparams=entry, source=str(config_path)).env_kwargs
-    return check_observation(env_kwargs.get("observation"), env_kwargs.get("reward", "encircle"))
+    reward = env_kwargs.get("reward", "encircle")
+    return check_observation(env_kwargs.get("observation"), reward), reward
 
 
 def _find_vecnormalize(model_path: Path) -> Path | None:
