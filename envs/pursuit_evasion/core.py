@@ -28,6 +28,7 @@ from pursuit_evasion.evaders import EvaderContext, EvaderFn, evader_context, mak
 from pursuit_evasion.geometry import control_circle, wrap_angle
 from pursuit_evasion.observations import check_observation, observation_bounds, observe
 from pursuit_evasion.rewards import reward as compute_reward
+from pursuit_evasion.scripted import SCRIPTED_POLICIES, residual_turns
 
 #: ``info`` key set at the last step of an episode: its simulated duration in seconds (steps times ``dt``).
 EPISODE_SECONDS_KEY = "episode_seconds"
@@ -188,7 +189,13 @@ class PursuitEvasionSimulator:
         observation: str | None = None,
         conditions: Sequence[int] | None = None,
         training_scales: Sequence[float] | None = None,
+        base_policy: str | None = None,
     ) -> None:
+        if base_policy is not None and base_policy not in SCRIPTED_POLICIES:
+            raise ValueError(
+                f"unknown base_policy {base_policy!r}; expected None or one of {sorted(SCRIPTED_POLICIES)}"
+            )
+        self.base_policy = base_policy
         if reward not in REWARD_KINDS:
             raise ValueError(f"unknown reward {reward!r}; expected one of {list(REWARD_KINDS)}")
         if not isinstance(n_arenas, int | np.integer) or n_arenas < 1:
@@ -290,6 +297,8 @@ class PursuitEvasionSimulator:
         if not np.all(np.isfinite(pursuer_turn)):
             raise ValueError(f"pursuer turn commands must be finite, got {pursuer_turn.tolist()}")
         evader_turn = self.evader_turn()
+        if self.base_policy is not None:
+            pursuer_turn = residual_turns(self.base_policy, pursuer_turn, self.pursuers, self.evader, self.config)
         self.pursuers, self.evader, self.captured = simulate_step(
             self.config,
             self.pursuers,
@@ -391,6 +400,7 @@ def make_simulator(
     evader_training_scale: float | str | Sequence[float] = 1.0,
     n_arenas: int = 1,
     observation: str | None = None,
+    base_policy: str | None = None,
     **config_overrides: Any,
 ) -> PursuitEvasionSimulator:
     """The simulator behind every front, from the fronts' keyword arguments (documented on
@@ -418,6 +428,7 @@ def make_simulator(
         observation=observation,
         conditions=conditions if mixed else None,
         training_scales=scales if len(scales) > 1 else None,
+        base_policy=base_policy,
     )
 
 

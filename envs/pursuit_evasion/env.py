@@ -72,6 +72,9 @@ class PursuitEvasionEnv(SimulatorFront, gym.Env):
         ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``, ``"neighbours_speed"``
         (:data:`~.observations.OBSERVATION_KINDS`);
         ``None``: the reward's own.
+    :param base_policy: ``None`` (the actions are the turn commands), or a scripted pursuer policy
+        (``"encircle"``, ``"pure_pursuit"``) whose turns the actions are added to: a residual policy, each pursuer
+        turning at ``clip(base(poses) + action, -1, 1)`` (:func:`~.scripted.residual_turns`).
     :param config_overrides: any other :class:`~pursuit_evasion.config.ArenaConfig` field (explicit speeds,
         ``max_steps``, reward constants ...).
     """
@@ -88,6 +91,7 @@ class PursuitEvasionEnv(SimulatorFront, gym.Env):
         evader_training_scale: float | str | Sequence[float] = 1.0,
         render_mode: str | None = None,
         observation: str | None = None,
+        base_policy: str | None = None,
         **config_overrides: Any,
     ) -> None:
         check_render_mode(render_mode, self.metadata["render_modes"])
@@ -100,6 +104,7 @@ class PursuitEvasionEnv(SimulatorFront, gym.Env):
             evader_training_scale,
             1,
             observation,
+            base_policy=base_policy,
             **config_overrides,
         )
         self.observation_space, self.action_space = make_spaces(self.simulator)

@@ -38,6 +38,9 @@ class PursuitEvasionParallelEnv(SimulatorFront, ParallelEnv):
         ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``, ``"neighbours_speed"``
         (:data:`~.observations.OBSERVATION_KINDS`);
         ``None``: the reward's own.
+    :param base_policy: ``None`` (the actions are the turn commands), or a scripted pursuer policy
+        (``"encircle"``, ``"pure_pursuit"``) whose turns the actions are added to: a residual policy, each pursuer
+        turning at ``clip(base(poses) + action, -1, 1)`` (:func:`~.scripted.residual_turns`).
     :param config_overrides: other :class:`~pursuit_evasion.config.ArenaConfig` fields.
     """
 
@@ -58,6 +61,7 @@ class PursuitEvasionParallelEnv(SimulatorFront, ParallelEnv):
         evader_training_scale: float | str | Sequence[float] = 1.0,
         render_mode: str | None = None,
         observation: str | None = None,
+        base_policy: str | None = None,
         **config_overrides: Any,
     ) -> None:
         check_render_mode(render_mode, self.metadata["render_modes"])
@@ -70,6 +74,7 @@ class PursuitEvasionParallelEnv(SimulatorFront, ParallelEnv):
             evader_training_scale,
             1,
             observation,
+            base_policy=base_policy,
             **config_overrides,
         )
         self.possible_agents = [f"pursuer_{i}" for i in range(self.config.n_pursuers)]

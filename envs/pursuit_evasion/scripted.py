@@ -17,6 +17,7 @@ __all__ = [
     "encircle",
     "make_scripted_policy",
     "pure_pursuit",
+    "residual_turns",
     "steer",
 ]
 
@@ -81,3 +82,29 @@ def make_scripted_policy(name: str) -> PursuerPolicyFn:
     if name not in SCRIPTED_POLICIES:
         raise ValueError(f"unknown scripted policy {name!r}; expected one of {sorted(SCRIPTED_POLICIES)}")
     return SCRIPTED_POLICIES[name]
+
+
+def residual_turns(
+    base_policy: str | None,
+    residual: np.ndarray,
+    pursuer_poses: np.ndarray,
+    evader_pose: np.ndarray,
+    config: ArenaConfig,
+) -> np.ndarray:
+    """The turns a residual policy commands: ``clip(base(poses) + residual, -1, 1)``, the base a scripted policy
+    of :data:`SCRIPTED_POLICIES` (residual policy learning: Silver et al. 2018, "Residual Policy Learning";
+    Johannink et al., ICRA 2019). The learned part starts from the base's behaviour (a zero residual is the
+    base) and learns corrections to it. ``base_policy=None``: the residual is the turn, clipped.
+
+    :param base_policy: a name of :data:`SCRIPTED_POLICIES`, or ``None``.
+    :param residual: ``[B, N]`` learned actions in [-1, 1].
+    :param pursuer_poses: ``[B, N, 3]`` before the step.
+    :param evader_pose: ``[B, 3]`` before the step.
+    :param config: the scenario the base steers in (its nominal evader: the encircler's ring is scaled by the
+        evader's turning radius, the same in every Table 3 condition).
+    """
+    residual = np.asarray(residual, dtype=np.float64)
+    if base_policy is None:
+        return np.clip(residual, -1.0, 1.0)
+    base = make_scripted_policy(base_policy)(pursuer_poses, evader_pose, config)
+    return np.clip(base + residual, -1.0, 1.0)

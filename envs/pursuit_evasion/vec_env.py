@@ -41,6 +41,9 @@ class PursuitEvasionVecEnv(SimulatorFront, VecEnv):
         ``"body"``, ``"pooled"``, ``"relative"``, ``"nearest"``, ``"angular"``, ``"neighbours"``, ``"neighbours_speed"``
         (:data:`~.observations.OBSERVATION_KINDS`);
         ``None``: the reward's own.
+    :param base_policy: ``None`` (the actions are the turn commands), or a scripted pursuer policy
+        (``"encircle"``, ``"pure_pursuit"``) whose turns the actions are added to: a residual policy, each pursuer
+        turning at ``clip(base(poses) + action, -1, 1)`` (:func:`~.scripted.residual_turns`).
     :param config_overrides: other :class:`~pursuit_evasion.config.ArenaConfig` fields.
     """
 
@@ -56,6 +59,7 @@ class PursuitEvasionVecEnv(SimulatorFront, VecEnv):
         evader_training_scale: float | str | Sequence[float] = 1.0,
         render_mode: str | None = None,
         observation: str | None = None,
+        base_policy: str | None = None,
         **config_overrides: Any,
     ) -> None:
         check_render_mode(render_mode, ["rgb_array"])
@@ -68,6 +72,7 @@ class PursuitEvasionVecEnv(SimulatorFront, VecEnv):
             evader_training_scale,
             n_envs,
             observation,
+            base_policy=base_policy,
             **config_overrides,
         )
         observation_space, action_space = make_spaces(self.simulator)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import pickle
 from pathlib import Path
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -24,7 +24,7 @@ from pursuit_evasion.observations import (
     observation_dim,
 )
 from pursuit_evasion.registration import is_pursuit_evasion_id
-from pursuit_evasion.scripted import SCRIPTED_POLICIES, make_scripted_policy
+from pursuit_evasion.scripted import SCRIPTED_POLICIES, make_scripted_policy, residual_turns
 from sb3_maddpg.application.config_checks import ConfigError
 from sb3_maddpg.application.run_config import RunConfig, load_yaml, validate_env_kwargs
 from sb3_maddpg.application.safe_loading import load_policy_without_unpickling, load_vecnormalize_without_unpickling
@@ -40,6 +40,7 @@ __all__ = [
     "decode_poses",
     "infer_observation_kind",
     "run_config_path",
+    "TrainedScenario",
     "trained_scenario",
     "load_pursuer_policy",
     "resolve_model_path",
@@ -224,6 +225,10 @@ class ModelPursuerPolicy:
     :param reward: the reward the model was trained with (:meth:`load` reads it from the run's ``config.yml``,
         :func:`trained_scenario`): what evaluation scores its returns with by default
         (:func:`~sb3_maddpg.application.evaluation.default_reward`). ``None``: unknown.
+    :param base_policy: for a residual policy, the scripted policy its actions are added to (its run's
+        ``env_kwargs.base_policy``, :func:`trained_scenario`): :meth:`act` returns
+        ``clip(base(poses) + actions, -1, 1)`` (:func:`~pursuit_evasion.scripted.residual_turns`); ``None``: the
+        actions are the turns.
     """
 
     def __init__(
@@ -233,9 +238,15 @@ class ModelPursuerPolicy:
         normalizer: ObservationNormalizer | None = None,
         observation: str | None = None,
         reward: str | None = None,
+        base_policy: str | None = None,
     ) -> None:
         if reward is not None and reward not in REWARD_KINDS:
             raise ValueError(f"{name}: unknown reward {reward!r}; expected None or one of {list(REWARD_KINDS)}")
+        if base_policy is not None and base_policy not in SCRIPTED_POLICIES:
+            raise ValueError(
+                f"{name}: unknown base_policy {base_policy!r}; expected None or one of {sorted(SCRIPTED_POLICIES)}"
+            )
+        self.base_policy = base_policy
         space = getattr(policy, "observation_space", None)
         shape = getattr(space, "shape", None)
         if shape is None or len(shape) != 2:
@@ -279,10 +290,16 @@ class ModelPursuerPolicy:
         stats = _find_vecnormalize(path)
         normalizer = ObservationNormalizer.load(stats, trust_model) if stats is not None else None
         config_path = run_config_path(path)
-        observation, reward = (trained_scenario(config_path) if config_path is not None else None) or (None, None)
+        trained = trained_scenario(config_path) if config_path is not None else None
+        observation, reward, base_policy = trained or (None, None, None)
         try:
             return cls(
-                policy, name=name or _model_label(path), normalizer=normalizer, observation=observation, reward=reward
+                policy,
+                name=name or _model_label(path),
+                normalizer=normalizer,
+                observation=observation,
+                reward=reward,
+                base_policy=base_policy,
             )
         except ValueError as exc:
             if observation is None:
@@ -292,7 +309,8 @@ class ModelPursuerPolicy:
     def act(
         self, observations: np.ndarray, pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig
     ) -> np.ndarray:
-        """Deterministic actions ``[B, N]``; actor ``i`` sees only row ``i`` of the observations.
+        """Deterministic turns ``[B, N]``; actor ``i`` sees only row ``i`` of the observations. A residual policy's
+        actions are added to its base policy's turns (``base_policy``).
 
         A model whose pursuers share one actor (without an agent index) and read an N-independent observation
         (:data:`~pursuit_evasion.observations.N_INDEPENDENT_OBSERVATIONS`) drives any number of pursuers: that
@@ -304,9 +322,13 @@ class ModelPursuerPolicy:
             if self.normalizer is not None:
                 obs = self.normalizer(obs)
             rows = self.policy.agent_action(0, obs.reshape(-1, obs.shape[-1]))
-            return np.asarray(rows, dtype=np.float64).reshape(obs.shape[0], obs.shape[1])
-        actions, _ = self.predict(observations, deterministic=True)
-        return np.asarray(actions, dtype=np.float64).reshape(observations.shape[0], self.n_pursuers)
+            actions = np.asarray(rows, dtype=np.float64).reshape(obs.shape[0], obs.shape[1])
+        else:
+            flat, _ = self.predict(observations, deterministic=True)
+            actions = np.asarray(flat, dtype=np.float64).reshape(observations.shape[0], self.n_pursuers)
+        if self.base_policy is None:
+            return actions
+        return residual_turns(self.base_policy, actions, pursuer_poses, evader_pose, config)
 
     def check_pursuer_count(self, n_pursuers: int) -> None:
         """Raise ``ValueError`` unless the model was trained with ``n_pursuers`` or :attr:`drives_any_number`."""
@@ -336,14 +358,16 @@ class ModelPursuerPolicy:
         deterministic: bool = True,
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...] | None]:
         """SB3's ``predict`` of the wrapped policy (which refuses a NaN or infinite observation), after the
-        observation normalisation."""
+        observation normalisation: the network's actions, for a residual policy the residual that the env adds to
+        its base (:meth:`act` returns the turns)."""
         obs = np.asarray(observation, dtype=np.float32)
         if self.normalizer is not None:
             obs = self.normalizer(obs)
         return self.policy.predict(obs, state=state, episode_start=episode_start, deterministic=deterministic)
 
     def __repr__(self) -> str:
-        return f"ModelPursuerPolicy({self.name!r}, observation={self.observation!r})"
+        base = f", base_policy={self.base_policy!r}" if self.base_policy is not None else ""
+        return f"ModelPursuerPolicy({self.name!r}, observation={self.observation!r}{base})"
 
 
 def _model_label(path: Path) -> str:
@@ -362,18 +386,27 @@ def run_config_path(model_path: str | Path) -> Path | None:
     return above if model_path.parent.name == "checkpoints" and above.is_file() else None
 
 
-def trained_scenario(config_path: str | Path) -> tuple[str, str] | None:
-    """The observation kind and the reward a run's ``config.yml`` (:func:`run_config_path`) trained with:
-    ``sb3-maddpg train`` writes it as ``{env id: {..., env_kwargs: {observation: ..., reward: ...}}}``, and
-    ``trained_agents/`` ship it. Read with the run configuration's own reader and checked by its ``env_kwargs``
-    validator (:func:`~sb3_maddpg.application.run_config.validate_env_kwargs`); the id's registered kwargs come first
-    (a ``PursuitEvasion-Standard-*`` id trains the standard reward), then the entry's ``env_kwargs``; a missing
-    reward is the env's default (``"encircle"``), a missing observation the reward's own
-    (:func:`~pursuit_evasion.observations.check_observation`).
+class TrainedScenario(NamedTuple):
+    """What a model's run trained with, as :func:`trained_scenario` reads it from the run's ``config.yml``."""
 
-    :return: ``(observation, reward)``, or ``None`` for a file that is not one entry of a pursuit-evasion id in
-        plain YAML (e.g. rl_zoo3's own, which it writes as a ``!!python/object/apply:collections.OrderedDict``
-        under ``<run>/<env id>/``): the kind is then told from the size, and the reward from the kind.
+    observation: str
+    reward: str
+    base_policy: str | None
+
+
+def trained_scenario(config_path: str | Path) -> TrainedScenario | None:
+    """The observation kind, the reward and the base policy of a residual policy that a run's ``config.yml``
+    (:func:`run_config_path`) trained with: ``sb3-maddpg train`` writes it as ``{env id: {..., env_kwargs:
+    {observation: ..., reward: ..., base_policy: ...}}}``, and ``trained_agents/`` ship it. Read with the run
+    configuration's own reader and checked by its ``env_kwargs`` validator
+    (:func:`~sb3_maddpg.application.run_config.validate_env_kwargs`); the id's registered kwargs come first (a
+    ``PursuitEvasion-Standard-*`` id trains the standard reward), then the entry's ``env_kwargs``; a missing reward
+    is the env's default (``"encircle"``), a missing observation the reward's own
+    (:func:`~pursuit_evasion.observations.check_observation`), a missing base policy ``None``.
+
+    :return: ``None`` for a file that is not one entry of a pursuit-evasion id in plain YAML (e.g. rl_zoo3's own,
+        which it writes as a ``!!python/object/apply:collections.OrderedDict`` under ``<run>/<env id>/``): the
+        kind is then told from the size, and the reward from the kind.
     :raises ConfigError: naming the file, for a file of that shape whose ``env_kwargs`` the validator refuses.
     """
     try:
@@ -386,7 +419,8 @@ def trained_scenario(config_path: str | Path) -> tuple[str, str] | None:
     validate_env_kwargs(env_id, entry.get("env_kwargs"), str(config_path))
     env_kwargs = RunConfig(env_id=env_id, hyperparams=entry, source=str(config_path)).env_kwargs
     reward = env_kwargs.get("reward", "encircle")
-    return check_observation(env_kwargs.get("observation"), reward), reward
+    observation = check_observation(env_kwargs.get("observation"), reward)
+    return TrainedScenario(observation, reward, env_kwargs.get("base_policy"))
 
 
 def _find_vecnormalize(model_path: Path) -> Path | None:

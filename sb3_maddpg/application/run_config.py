@@ -40,6 +40,7 @@ from pursuit_evasion.core import check_mixtures
 from pursuit_evasion.evaders import make_evader
 from pursuit_evasion.observations import OBSERVATION_KINDS, check_observation, observation_dim
 from pursuit_evasion.registration import SCENARIO_ENV_IDS, is_pursuit_evasion_id, registered_kwargs
+from pursuit_evasion.scripted import SCRIPTED_POLICIES
 from sb3_maddpg.application.config_checks import (
     ConfigError,
     check_callback_kwargs,
@@ -100,6 +101,7 @@ ENV_ARGUMENTS: tuple[str, ...] = (
     "condition",
     "reward",
     "observation",
+    "base_policy",
     "n_pursuers",
     "n_boundary_points",
     "evader",
@@ -236,6 +238,11 @@ def validate_env_kwargs(env_id: str, env_kwargs: Any, where: str) -> ArenaConfig
     if observation is not None and observation not in OBSERVATION_KINDS:
         raise ConfigError(
             f"{where}: env_kwargs.observation must be one of {list(OBSERVATION_KINDS)}, got {observation!r}"
+        )
+    base_policy = merged.pop("base_policy", None)
+    if base_policy is not None and base_policy not in SCRIPTED_POLICIES:
+        raise ConfigError(
+            f"{where}: env_kwargs.base_policy must be null or one of {sorted(SCRIPTED_POLICIES)}, got {base_policy!r}"
         )
     evader = merged.pop("evader", "voronoi")
     try:

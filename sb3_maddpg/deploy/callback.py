@@ -85,8 +85,15 @@ class DeployCallback(BaseCallback):
 
     def _pursuer_policy(self, name: str = "model") -> ModelPursuerPolicy:
         """The model being trained as a pursuer policy, reading ``observation`` when one is given (refused unless
-        it has the model's observation size, so that an override cannot feed the actors another input)."""
-        return ModelPursuerPolicy(self.model.policy, name=name, observation=self.observation)
+        it has the model's observation size, so that an override cannot feed the actors another input), with the
+        training env's base policy when the model is a residual policy (its actions added to a scripted policy's
+        turns, as in training)."""
+        try:
+            simulator = self.model.get_env().get_attr("simulator")[0]
+        except (AttributeError, IndexError):  # not a pursuit-evasion front: no base policy
+            simulator = None
+        base_policy = getattr(simulator, "base_policy", None)
+        return ModelPursuerPolicy(self.model.policy, name=name, observation=self.observation, base_policy=base_policy)
 
     def _fleet_config(self) -> FleetConfig:
         pursuer_policy = self._pursuer_policy()

@@ -129,3 +129,22 @@ def test_the_robots_neighbours_speed_observation_carries_the_conditions_evader_s
     observations = log["deploy_observations"]
     assert observations.shape[-1] == 13
     np.testing.assert_allclose(observations[..., 12], speed_value, atol=1e-6)
+
+
+def test_a_residual_models_robots_turn_with_its_base_policy(tmp_path):
+    """A model trained on an env with ``base_policy`` drives the robots with its actions added to the base, as in
+    training: with a zero actor the commanded turns are the scripted encircler's, and without the base they are 0."""
+    import torch as th
+
+    for base_policy in ("encircle", None):
+        model = small_model(tmp_path, base_policy=base_policy)
+        with th.no_grad():
+            for parameter in model.policy.actor.parameters():
+                parameter.zero_()
+        callback = DeployCallback(max_steps=5, condition=3)
+        callback.init_callback(model)
+        actions = np.asarray(callback.run_deploy()[0].log["deploy_actions"])
+        if base_policy is None:
+            assert np.all(actions == 0.0)
+        else:
+            assert np.any(np.abs(actions) > 0.1)  # the encircler steers from the first tick

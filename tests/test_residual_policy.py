@@ -1,0 +1,132 @@
+"""Residual policies: a learned part added to a scripted base (``base_policy``), on every front that runs one."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch as th
+
+from pursuit_evasion import PursuitEvasionEnv, PursuitEvasionVecEnv, make_config
+from pursuit_evasion.core import PursuitEvasionSimulator
+from pursuit_evasion.scripted import encircle, residual_turns
+from sb3_maddpg.application.config_checks import ConfigError
+from sb3_maddpg.application.evaluation import episode_rng, run_episodes
+from sb3_maddpg.application.policies import ModelPursuerPolicy, ScriptedPursuerPolicy, load_pursuer_policy
+from sb3_maddpg.application.run_config import validate_env_kwargs
+
+
+def _poses(seed: int = 0, n_arenas: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    pursuers = np.concatenate([rng.uniform(-30, 30, (n_arenas, 3, 2)), rng.uniform(-3, 3, (n_arenas, 3, 1))], axis=2)
+    evader = np.concatenate([rng.uniform(-30, 30, (n_arenas, 2)), rng.uniform(-3, 3, (n_arenas, 1))], axis=1)
+    return pursuers, evader
+
+
+def test_residual_turns_add_the_base_and_clip():
+    config = make_config(3)
+    pursuers, evader = _poses()
+    base = encircle(pursuers, evader, config)
+    assert np.array_equal(residual_turns("encircle", np.zeros((4, 3)), pursuers, evader, config), base)
+    residual = np.full((4, 3), 0.25)
+    np.testing.assert_allclose(
+        residual_turns("encircle", residual, pursuers, evader, config), np.clip(base + 0.25, -1, 1)
+    )
+    assert np.array_equal(residual_turns(None, np.full((4, 3), 3.0), pursuers, evader, config), np.ones((4, 3)))
+    with pytest.raises(ValueError, match="unknown scripted policy 'spiral'"):
+        residual_turns("spiral", residual, pursuers, evader, config)
+
+
+def test_a_zero_residual_on_the_encircler_is_the_scripted_encircler():
+    """The simulator with ``base_policy="encircle"`` stepped with zero actions moves every arena exactly as the
+    scripted encircler does (same starts, same evader)."""
+    config = make_config(3, max_steps=300)
+    scripted = run_episodes(ScriptedPursuerPolicy("encircle"), config, n_episodes=6, seed=3)
+    simulator = PursuitEvasionSimulator(config, n_arenas=6, base_policy="encircle")
+    simulator.reset_arenas(range(6), [episode_rng(3, k) for k in range(6)])
+    captured_at = np.full(6, -1)
+    for step in range(config.max_steps):
+        result = simulator.step(np.zeros((6, 3)))
+        newly = result.terminated & (captured_at < 0)
+        captured_at[newly] = step + 1
+        if np.all(captured_at >= 0):
+            break
+        simulator.captured[:] = False  # keep stepping the finished arenas; only the first capture counts
+    assert np.array_equal(captured_at >= 0, scripted.captured)
+    assert scripted.captured.any() and not scripted.captured.all()  # the comparison can tell them apart
+    assert np.array_equal(captured_at[scripted.captured], scripted.steps[scripted.captured])
+
+
+@pytest.mark.parametrize("front", ["env", "vec_env"])
+def test_every_front_passes_the_base_policy(front):
+    if front == "env":
+        env = PursuitEvasionEnv(condition=3, base_policy="encircle")
+    else:
+        env = PursuitEvasionVecEnv(n_envs=2, condition=3, base_policy="encircle")
+    assert env.simulator.base_policy == "encircle"
+    with pytest.raises(ValueError, match="unknown base_policy 'spiral'; expected None or one of"):
+        PursuitEvasionEnv(base_policy="spiral")
+
+
+def test_a_config_names_the_base_policy_and_a_bad_one_is_refused():
+    validate_env_kwargs("PursuitEvasion-Encircle-C3-v0", {"base_policy": "encircle"}, "run.yml")
+    with pytest.raises(ConfigError, match=r"run\.yml: env_kwargs\.base_policy must be null or one of .*'spiral'"):
+        validate_env_kwargs("PursuitEvasion-Encircle-C3-v0", {"base_policy": "spiral"}, "run.yml")
+
+
+def _zero_actor_model(env):
+    from sb3_maddpg import MADDPG
+
+    model = MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs={"net_arch": [8]}, seed=0)
+    with th.no_grad():
+        for parameter in model.policy.actor.parameters():
+            parameter.zero_()  # tanh(0) = 0: every action is zero, the residual policy is its base
+    return model
+
+
+def test_a_model_of_a_residual_run_is_driven_with_its_base(tmp_path):
+    """``load`` reads the base from the run's config.yml; ``act`` adds it; evaluation then matches the base."""
+    env = PursuitEvasionVecEnv(n_envs=1, condition=3, observation="neighbours", base_policy="encircle")
+    model = _zero_actor_model(env)
+    model.save(tmp_path / "best_model.zip")
+    env_kwargs = {"observation": "neighbours", "base_policy": "encircle"}
+    (tmp_path / "config.yml").write_text(json.dumps({"PursuitEvasion-Encircle-C3-v0": {"env_kwargs": env_kwargs}}))
+    policy = load_pursuer_policy(tmp_path / "best_model.zip")
+    assert policy.base_policy == "encircle" and "base_policy='encircle'" in repr(policy)
+    config = make_config(3, max_steps=300)
+    pursuers, evader = _poses(1, 1)
+    observations = np.zeros((1, 3, 12), dtype=np.float32)
+    assert np.array_equal(policy.act(observations, pursuers, evader, config), encircle(pursuers, evader, config))
+    learned = run_episodes(policy, config, n_episodes=6, seed=3)
+    scripted = run_episodes(ScriptedPursuerPolicy("encircle"), config, n_episodes=6, seed=3)
+    assert np.array_equal(learned.captured, scripted.captured)
+    assert np.array_equal(learned.steps, scripted.steps)
+    (tmp_path / "config.yml").unlink()  # without its config the same model is driven by its actions alone
+    alone = load_pursuer_policy(tmp_path / "best_model.zip")
+    assert alone.base_policy is None
+    assert np.array_equal(alone.act(observations, pursuers, evader, config), np.zeros((1, 3)))
+    with pytest.raises(ValueError, match="unknown base_policy 'spiral'"):
+        ModelPursuerPolicy(model.policy, base_policy="spiral")
+
+
+def test_the_training_evaluation_drives_a_residual_model_with_its_base(tmp_path):
+    """The periodic evaluation of a run whose env has a base policy scores the actions added to the base, as the
+    training env steps them (a zero actor then captures exactly as the scripted encircler)."""
+    from sb3_maddpg.application.training import _callback_classes
+
+    env = PursuitEvasionVecEnv(n_envs=1, condition=3, observation="neighbours", base_policy="encircle")
+    model = _zero_actor_model(env)
+    model._setup_learn(10)  # the logger and episode buffers that learn() gives the callbacks
+    _, eval_class, _ = _callback_classes()
+    config = make_config(3, max_steps=300)
+    for base_policy, expected in (("encircle", ScriptedPursuerPolicy("encircle")), (None, None)):
+        callback = eval_class(tmp_path, {3: config}, "encircle", "voronoi", 1, 6, 3, base_policy=base_policy)
+        callback.init_callback(model)
+        result = callback.evaluate()[3]
+        if expected is not None:
+            scripted = run_episodes(expected, config, n_episodes=6, seed=3)
+            assert result.n_captured == int(scripted.captured.sum()) > 0
+        else:  # zero turns: the pursuers drive straight, and the comparison above can fail
+            scripted = run_episodes(ScriptedPursuerPolicy("encircle"), config, n_episodes=6, seed=3)
+            assert result.n_captured < int(scripted.captured.sum())
