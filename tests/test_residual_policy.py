@@ -58,12 +58,16 @@ def test_a_zero_residual_on_the_encircler_is_the_scripted_encircler():
     assert np.array_equal(captured_at[scripted.captured], scripted.steps[scripted.captured])
 
 
-@pytest.mark.parametrize("front", ["env", "vec_env"])
+@pytest.mark.parametrize("front", ["env", "vec_env", "parallel_env"])
 def test_every_front_passes_the_base_policy(front):
+    from pursuit_evasion.parallel_env import PursuitEvasionParallelEnv
+
     if front == "env":
         env = PursuitEvasionEnv(condition=3, base_policy="encircle")
-    else:
+    elif front == "vec_env":
         env = PursuitEvasionVecEnv(n_envs=2, condition=3, base_policy="encircle")
+    else:
+        env = PursuitEvasionParallelEnv(condition=3, base_policy="encircle")
     assert env.simulator.base_policy == "encircle"
     with pytest.raises(ValueError, match="unknown base_policy 'spiral'; expected None or one of"):
         PursuitEvasionEnv(base_policy="spiral")
