@@ -134,3 +134,58 @@ def test_the_training_evaluation_drives_a_residual_model_with_its_base(tmp_path)
         else:  # zero turns: the pursuers drive straight, and the comparison above can fail
             scripted = run_episodes(ScriptedPursuerPolicy("encircle"), config, n_episodes=6, seed=3)
             assert result.n_captured < int(scripted.captured.sum())
+
+
+def test_observe_base_appends_the_base_turn_the_next_step_starts_from():
+    config = make_config(3)
+    simulator = PursuitEvasionSimulator(
+        config, n_arenas=4, observation="neighbours", base_policy="encircle", observe_base=True
+    )
+    simulator.reset_arenas(range(4), [episode_rng(0, k) for k in range(4)])
+    obs = simulator.observe()
+    assert obs.shape == (4, 3, 13) and simulator.obs_dim == 13
+    assert (simulator.obs_low[:, -1] == -1).all() and (simulator.obs_high[:, -1] == 1).all()
+    base = encircle(simulator.pursuers, simulator.evader, config)
+    np.testing.assert_allclose(obs[..., -1], base.astype(np.float32))
+    plain = PursuitEvasionSimulator(config, n_arenas=4, observation="neighbours")
+    plain.pursuers, plain.evader = simulator.pursuers.copy(), simulator.evader.copy()
+    np.testing.assert_array_equal(obs[..., :-1], plain.observe())
+    with pytest.raises(ValueError, match="observe_base must be a bool, and True only with a base_policy; got True"):
+        PursuitEvasionSimulator(config, observe_base=True)
+    with pytest.raises(ConfigError, match=r"env_kwargs\.observe_base must be true or false, and true only with"):
+        validate_env_kwargs("PursuitEvasion-Encircle-C3-v0", {"observe_base": True}, "run.yml")
+    with pytest.raises(ConfigError, match=r"env_kwargs\.observe_base .* got 'yes'"):
+        validate_env_kwargs("PursuitEvasion-Encircle-C3-v0", {"base_policy": "encircle", "observe_base": "yes"}, "r")
+
+
+def test_a_model_that_observes_its_base_reads_the_base_turn_everywhere(tmp_path):
+    """The actors of an ``observe_base`` run read 13 values ("neighbours" plus the base turn): ``load`` (from the
+    run's config), the periodic evaluation and the deploy callback append the base turn, and a zero actor then
+    drives as the encircler."""
+    from sb3_maddpg.application.training import _callback_classes
+
+    env = PursuitEvasionVecEnv(
+        n_envs=1, condition=3, observation="neighbours", base_policy="encircle", observe_base=True
+    )
+    model = _zero_actor_model(env)
+    assert model.observation_space.shape == (3, 13)
+    model.save(tmp_path / "best_model.zip")
+    env_kwargs = {"observation": "neighbours", "base_policy": "encircle", "observe_base": True}
+    (tmp_path / "config.yml").write_text(json.dumps({"PursuitEvasion-Encircle-C3-v0": {"env_kwargs": env_kwargs}}))
+    policy = load_pursuer_policy(tmp_path / "best_model.zip")
+    assert (policy.observation, policy.base_policy, policy.observe_base) == ("neighbours", "encircle", True)
+    config = make_config(3, max_steps=300)
+    learned = run_episodes(policy, config, n_episodes=6, seed=3)  # 12-value observations, the policy adds the 13th
+    scripted = run_episodes(ScriptedPursuerPolicy("encircle"), config, n_episodes=6, seed=3)
+    assert np.array_equal(learned.steps, scripted.steps) and np.array_equal(learned.captured, scripted.captured)
+    model._setup_learn(10)
+    _, eval_class, _ = _callback_classes()
+    callback = eval_class(
+        tmp_path, {3: config}, "encircle", "voronoi", 1, 6, 3, base_policy="encircle", observe_base=True
+    )
+    callback.init_callback(model)
+    assert callback.evaluate()[3].n_captured == int(scripted.captured.sum())
+    with pytest.raises(ValueError, match="observation 'paper' plus the base turn has 12 values per pursuer"):
+        ModelPursuerPolicy(model.policy, observation="paper", base_policy="encircle", observe_base=True)
+    with pytest.raises(ValueError, match="observe_base needs a base_policy"):
+        ModelPursuerPolicy(model.policy, observe_base=True)

@@ -28,7 +28,7 @@ from pursuit_evasion.evaders import EvaderContext, EvaderFn, evader_context, mak
 from pursuit_evasion.geometry import control_circle, wrap_angle
 from pursuit_evasion.observations import check_observation, observation_bounds, observe
 from pursuit_evasion.rewards import reward as compute_reward
-from pursuit_evasion.scripted import SCRIPTED_POLICIES, residual_turns
+from pursuit_evasion.scripted import SCRIPTED_POLICIES, make_scripted_policy, residual_turns, with_base_turns
 
 #: ``info`` key set at the last step of an episode: its simulated duration in seconds (steps times ``dt``).
 EPISODE_SECONDS_KEY = "episode_seconds"
@@ -190,12 +190,16 @@ class PursuitEvasionSimulator:
         conditions: Sequence[int] | None = None,
         training_scales: Sequence[float] | None = None,
         base_policy: str | None = None,
+        observe_base: bool = False,
     ) -> None:
         if base_policy is not None and base_policy not in SCRIPTED_POLICIES:
             raise ValueError(
                 f"unknown base_policy {base_policy!r}; expected None or one of {sorted(SCRIPTED_POLICIES)}"
             )
+        if not isinstance(observe_base, bool) or (observe_base and base_policy is None):
+            raise ValueError(f"observe_base must be a bool, and True only with a base_policy; got {observe_base!r}")
         self.base_policy = base_policy
+        self.observe_base = observe_base
         if reward not in REWARD_KINDS:
             raise ValueError(f"unknown reward {reward!r}; expected one of {list(REWARD_KINDS)}")
         if not isinstance(n_arenas, int | np.integer) or n_arenas < 1:
@@ -223,6 +227,9 @@ class PursuitEvasionSimulator:
                 )
         self.evader_ctx = self._evader_context()
         self.obs_low, self.obs_high = observation_bounds(self.observation_kind, config.n_pursuers)
+        if observe_base:  # the base turn, in [-1, 1]
+            self.obs_low = with_base_turns(self.obs_low[None], -np.ones((1, config.n_pursuers)))[0]
+            self.obs_high = with_base_turns(self.obs_high[None], np.ones((1, config.n_pursuers)))[0]
         n = config.n_pursuers
         self.pursuers = np.zeros((self.n_arenas, n, 3))
         self.evader = np.zeros((self.n_arenas, 3))
@@ -278,8 +285,12 @@ class PursuitEvasionSimulator:
         return control_circle(self.pursuers[..., :2])
 
     def observe(self, circle: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
-        """Observations ``[B, N, obs_dim]`` of the current state."""
-        return observe(self.observation_kind, self.pursuers, self.evader, self.config, circle, self.evader_ctx.speed)
+        """Observations ``[B, N, obs_dim]`` of the current state (with each pursuer's base turn last, with
+        ``observe_base``)."""
+        obs = observe(self.observation_kind, self.pursuers, self.evader, self.config, circle, self.evader_ctx.speed)
+        if not self.observe_base:
+            return obs
+        return with_base_turns(obs, make_scripted_policy(self.base_policy)(self.pursuers, self.evader, self.config))
 
     def evader_turn(self) -> np.ndarray:
         """The evader's turn command ``[B]`` from the current poses."""
@@ -401,6 +412,7 @@ def make_simulator(
     n_arenas: int = 1,
     observation: str | None = None,
     base_policy: str | None = None,
+    observe_base: bool = False,
     **config_overrides: Any,
 ) -> PursuitEvasionSimulator:
     """The simulator behind every front, from the fronts' keyword arguments (documented on
@@ -429,6 +441,7 @@ def make_simulator(
         conditions=conditions if mixed else None,
         training_scales=scales if len(scales) > 1 else None,
         base_policy=base_policy,
+        observe_base=observe_base,
     )
 
 

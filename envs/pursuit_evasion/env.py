@@ -75,6 +75,8 @@ class PursuitEvasionEnv(SimulatorFront, gym.Env):
     :param base_policy: ``None`` (the actions are the turn commands), or a scripted pursuer policy
         (``"encircle"``, ``"pure_pursuit"``) whose turns the actions are added to: a residual policy, each pursuer
         turning at ``clip(base(poses) + action, -1, 1)`` (:func:`~.scripted.residual_turns`).
+    :param observe_base: with ``base_policy``, each pursuer's observation ends with its base turn (one more value,
+        in [-1, 1]).
     :param config_overrides: any other :class:`~pursuit_evasion.config.ArenaConfig` field (explicit speeds,
         ``max_steps``, reward constants ...).
     """
@@ -92,6 +94,7 @@ class PursuitEvasionEnv(SimulatorFront, gym.Env):
         render_mode: str | None = None,
         observation: str | None = None,
         base_policy: str | None = None,
+        observe_base: bool = False,
         **config_overrides: Any,
     ) -> None:
         check_render_mode(render_mode, self.metadata["render_modes"])
@@ -105,6 +108,7 @@ class PursuitEvasionEnv(SimulatorFront, gym.Env):
             1,
             observation,
             base_policy=base_policy,
+            observe_base=observe_base,
             **config_overrides,
         )
         self.observation_space, self.action_space = make_spaces(self.simulator)

@@ -41,6 +41,8 @@ class PursuitEvasionParallelEnv(SimulatorFront, ParallelEnv):
     :param base_policy: ``None`` (the actions are the turn commands), or a scripted pursuer policy
         (``"encircle"``, ``"pure_pursuit"``) whose turns the actions are added to: a residual policy, each pursuer
         turning at ``clip(base(poses) + action, -1, 1)`` (:func:`~.scripted.residual_turns`).
+    :param observe_base: with ``base_policy``, each pursuer's observation ends with its base turn (one more value,
+        in [-1, 1]).
     :param config_overrides: other :class:`~pursuit_evasion.config.ArenaConfig` fields.
     """
 
@@ -62,6 +64,7 @@ class PursuitEvasionParallelEnv(SimulatorFront, ParallelEnv):
         render_mode: str | None = None,
         observation: str | None = None,
         base_policy: str | None = None,
+        observe_base: bool = False,
         **config_overrides: Any,
     ) -> None:
         check_render_mode(render_mode, self.metadata["render_modes"])
@@ -75,6 +78,7 @@ class PursuitEvasionParallelEnv(SimulatorFront, ParallelEnv):
             1,
             observation,
             base_policy=base_policy,
+            observe_base=observe_base,
             **config_overrides,
         )
         self.possible_agents = [f"pursuer_{i}" for i in range(self.config.n_pursuers)]

@@ -14,11 +14,13 @@ from pursuit_evasion.geometry import wrap_angle
 __all__ = [
     "SCRIPTED_POLICIES",
     "PursuerPolicyFn",
+    "add_residual",
     "encircle",
     "make_scripted_policy",
     "pure_pursuit",
     "residual_turns",
     "steer",
+    "with_base_turns",
 ]
 
 PursuerPolicyFn = Callable[[np.ndarray, np.ndarray, ArenaConfig], np.ndarray]
@@ -103,8 +105,19 @@ def residual_turns(
     :param config: the scenario the base steers in (its nominal evader: the encircler's ring is scaled by the
         evader's turning radius, the same in every Table 3 condition).
     """
-    residual = np.asarray(residual, dtype=np.float64)
     if base_policy is None:
-        return np.clip(residual, -1.0, 1.0)
-    base = make_scripted_policy(base_policy)(pursuer_poses, evader_pose, config)
-    return np.clip(base + residual, -1.0, 1.0)
+        return np.clip(np.asarray(residual, dtype=np.float64), -1.0, 1.0)
+    return add_residual(make_scripted_policy(base_policy)(pursuer_poses, evader_pose, config), residual)
+
+
+def add_residual(base_turns: np.ndarray, residual: np.ndarray) -> np.ndarray:
+    """``clip(base_turns + residual, -1, 1)``: a residual policy's turns from its base's (:func:`residual_turns`)."""
+    return np.clip(np.asarray(base_turns, dtype=np.float64) + np.asarray(residual, dtype=np.float64), -1.0, 1.0)
+
+
+def with_base_turns(observations: np.ndarray, base_turns: np.ndarray) -> np.ndarray:
+    """Observations ``[B, N, d]`` with each pursuer's base turn ``[B, N]`` appended (``[B, N, d + 1]``, float32):
+    what a residual policy that sees its base reads (Silver et al. 2018 give the residual the base's action as
+    input), so that the critic, which sees every pursuer's row, can tell what an action does to the turn."""
+    turns = np.asarray(base_turns, dtype=np.float32)[..., None]
+    return np.concatenate([np.asarray(observations, dtype=np.float32), turns], axis=-1)

@@ -44,6 +44,8 @@ class PursuitEvasionVecEnv(SimulatorFront, VecEnv):
     :param base_policy: ``None`` (the actions are the turn commands), or a scripted pursuer policy
         (``"encircle"``, ``"pure_pursuit"``) whose turns the actions are added to: a residual policy, each pursuer
         turning at ``clip(base(poses) + action, -1, 1)`` (:func:`~.scripted.residual_turns`).
+    :param observe_base: with ``base_policy``, each pursuer's observation ends with its base turn (one more value,
+        in [-1, 1]).
     :param config_overrides: other :class:`~pursuit_evasion.config.ArenaConfig` fields.
     """
 
@@ -60,6 +62,7 @@ class PursuitEvasionVecEnv(SimulatorFront, VecEnv):
         render_mode: str | None = None,
         observation: str | None = None,
         base_policy: str | None = None,
+        observe_base: bool = False,
         **config_overrides: Any,
     ) -> None:
         check_render_mode(render_mode, ["rgb_array"])
@@ -73,6 +76,7 @@ class PursuitEvasionVecEnv(SimulatorFront, VecEnv):
             n_envs,
             observation,
             base_policy=base_policy,
+            observe_base=observe_base,
             **config_overrides,
         )
         observation_space, action_space = make_spaces(self.simulator)

@@ -24,7 +24,7 @@ from pursuit_evasion.observations import (
     observation_dim,
 )
 from pursuit_evasion.registration import is_pursuit_evasion_id
-from pursuit_evasion.scripted import SCRIPTED_POLICIES, make_scripted_policy, residual_turns
+from pursuit_evasion.scripted import SCRIPTED_POLICIES, add_residual, make_scripted_policy, with_base_turns
 from sb3_maddpg.application.config_checks import ConfigError
 from sb3_maddpg.application.run_config import RunConfig, load_yaml, validate_env_kwargs
 from sb3_maddpg.application.safe_loading import load_policy_without_unpickling, load_vecnormalize_without_unpickling
@@ -229,6 +229,9 @@ class ModelPursuerPolicy:
         ``env_kwargs.base_policy``, :func:`trained_scenario`): :meth:`act` returns
         ``clip(base(poses) + actions, -1, 1)`` (:func:`~pursuit_evasion.scripted.residual_turns`); ``None``: the
         actions are the turns.
+    :param observe_base: the actors also read each pursuer's base turn, appended to its observation
+        (:func:`~pursuit_evasion.scripted.with_base_turns`, as the training env's ``observe_base`` did); the model's
+        observation size is then the kind's plus one.
     """
 
     def __init__(
@@ -239,6 +242,7 @@ class ModelPursuerPolicy:
         observation: str | None = None,
         reward: str | None = None,
         base_policy: str | None = None,
+        observe_base: bool = False,
     ) -> None:
         if reward is not None and reward not in REWARD_KINDS:
             raise ValueError(f"{name}: unknown reward {reward!r}; expected None or one of {list(REWARD_KINDS)}")
@@ -246,7 +250,10 @@ class ModelPursuerPolicy:
             raise ValueError(
                 f"{name}: unknown base_policy {base_policy!r}; expected None or one of {sorted(SCRIPTED_POLICIES)}"
             )
+        if observe_base and base_policy is None:
+            raise ValueError(f"{name}: observe_base needs a base_policy")
         self.base_policy = base_policy
+        self.observe_base = bool(observe_base)
         space = getattr(policy, "observation_space", None)
         shape = getattr(space, "shape", None)
         if shape is None or len(shape) != 2:
@@ -255,12 +262,15 @@ class ModelPursuerPolicy:
         self.name = name
         self.normalizer = normalizer
         self.n_pursuers = int(shape[0])
+        kind_size = int(shape[1]) - self.observe_base  # the base turn is the last value
         if observation is None:
-            observation = infer_observation_kind(int(shape[1]), self.n_pursuers)
-        elif observation_dim(observation, self.n_pursuers) != int(shape[1]):
+            observation = infer_observation_kind(kind_size, self.n_pursuers)
+        elif observation_dim(observation, self.n_pursuers) != kind_size:
+            size = observation_dim(observation, self.n_pursuers) + self.observe_base
+            base = " plus the base turn" if self.observe_base else ""
             raise ValueError(
-                f"{name}: observation {observation!r} has {observation_dim(observation, self.n_pursuers)} values per "
-                f"pursuer with {self.n_pursuers} pursuers; the model reads {int(shape[1])}"
+                f"{name}: observation {observation!r}{base} has {size} values per pursuer with {self.n_pursuers} "
+                f"pursuers; the model reads {int(shape[1])}"
             )
         self.observation: str | None = observation
         self.reward = reward
@@ -291,7 +301,7 @@ class ModelPursuerPolicy:
         normalizer = ObservationNormalizer.load(stats, trust_model) if stats is not None else None
         config_path = run_config_path(path)
         trained = trained_scenario(config_path) if config_path is not None else None
-        observation, reward, base_policy = trained or (None, None, None)
+        observation, reward, base_policy, observe_base = trained or (None, None, None, False)
         try:
             return cls(
                 policy,
@@ -300,6 +310,7 @@ class ModelPursuerPolicy:
                 observation=observation,
                 reward=reward,
                 base_policy=base_policy,
+                observe_base=observe_base,
             )
         except ValueError as exc:
             if observation is None:
@@ -316,6 +327,11 @@ class ModelPursuerPolicy:
         (:data:`~pursuit_evasion.observations.N_INDEPENDENT_OBSERVATIONS`) drives any number of pursuers: that
         actor runs on every row.
         """
+        base = None
+        if self.base_policy is not None:
+            base = make_scripted_policy(self.base_policy)(pursuer_poses, evader_pose, config)
+            if self.observe_base:
+                observations = with_base_turns(observations, base)
         if config.n_pursuers != self.n_pursuers:
             self.check_pursuer_count(config.n_pursuers)
             obs = np.asarray(observations, dtype=np.float32)
@@ -326,9 +342,9 @@ class ModelPursuerPolicy:
         else:
             flat, _ = self.predict(observations, deterministic=True)
             actions = np.asarray(flat, dtype=np.float64).reshape(observations.shape[0], self.n_pursuers)
-        if self.base_policy is None:
+        if base is None:
             return actions
-        return residual_turns(self.base_policy, actions, pursuer_poses, evader_pose, config)
+        return add_residual(base, actions)
 
     def check_pursuer_count(self, n_pursuers: int) -> None:
         """Raise ``ValueError`` unless the model was trained with ``n_pursuers`` or :attr:`drives_any_number`."""
@@ -367,6 +383,7 @@ class ModelPursuerPolicy:
 
     def __repr__(self) -> str:
         base = f", base_policy={self.base_policy!r}" if self.base_policy is not None else ""
+        base += ", observe_base=True" if self.observe_base else ""
         return f"ModelPursuerPolicy({self.name!r}, observation={self.observation!r}{base})"
 
 
@@ -392,6 +409,7 @@ class TrainedScenario(NamedTuple):
     observation: str
     reward: str
     base_policy: str | None
+    observe_base: bool
 
 
 def trained_scenario(config_path: str | Path) -> TrainedScenario | None:
@@ -420,7 +438,9 @@ def trained_scenario(config_path: str | Path) -> TrainedScenario | None:
     env_kwargs = RunConfig(env_id=env_id, hyperparams=entry, source=str(config_path)).env_kwargs
     reward = env_kwargs.get("reward", "encircle")
     observation = check_observation(env_kwargs.get("observation"), reward)
-    return TrainedScenario(observation, reward, env_kwargs.get("base_policy"))
+    return TrainedScenario(
+        observation, reward, env_kwargs.get("base_policy"), bool(env_kwargs.get("observe_base", False))
+    )
 
 
 def _find_vecnormalize(model_path: Path) -> Path | None:

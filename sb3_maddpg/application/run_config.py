@@ -102,6 +102,7 @@ ENV_ARGUMENTS: tuple[str, ...] = (
     "reward",
     "observation",
     "base_policy",
+    "observe_base",
     "n_pursuers",
     "n_boundary_points",
     "evader",
@@ -243,6 +244,12 @@ def validate_env_kwargs(env_id: str, env_kwargs: Any, where: str) -> ArenaConfig
     if base_policy is not None and base_policy not in SCRIPTED_POLICIES:
         raise ConfigError(
             f"{where}: env_kwargs.base_policy must be null or one of {sorted(SCRIPTED_POLICIES)}, got {base_policy!r}"
+        )
+    observe_base = merged.pop("observe_base", False)
+    if not isinstance(observe_base, bool) or (observe_base and base_policy is None):
+        raise ConfigError(
+            f"{where}: env_kwargs.observe_base must be true or false, and true only with a base_policy; "
+            f"got {observe_base!r}"
         )
     evader = merged.pop("evader", "voronoi")
     try:

@@ -259,6 +259,7 @@ def eval_scenario(run_config: RunConfig, condition: int | None = None) -> tuple[
     kwargs.pop("evader_training_scale", None)
     kwargs.pop("observation", None)  # the model's own (inferred from its observation size when it is evaluated)
     kwargs.pop("base_policy", None)  # added by the evaluated policy (PaperEvalCallback's base_policy)
+    kwargs.pop("observe_base", None)
     kwargs.pop("max_steps", None)  # the protocol's 250 s limit, however long the training episodes are
     return make_config(first if condition is None else condition, **kwargs), reward, evader
 
@@ -444,6 +445,7 @@ def _callback_classes() -> tuple[type, type, type]:
             (``None``: never); the step is kept in ``stopped_at``.
         :param base_policy: the training env's ``base_policy`` (a residual policy's scripted base), which the
             evaluated policy's actions are added to as in training.
+        :param observe_base: the training env's ``observe_base``: the evaluated actors read the base turns too.
         """
 
         def __init__(
@@ -458,10 +460,12 @@ def _callback_classes() -> tuple[type, type, type]:
             best: dict[str, Any] | None = None,
             stop_at: float | None = None,
             base_policy: str | None = None,
+            observe_base: bool = False,
         ) -> None:
             super().__init__()
             self.run_dir = run_dir
             self.base_policy = base_policy
+            self.observe_base = observe_base
             self.stop_at = stop_at
             self.stopped_at: int | None = None
             self.configs = configs
@@ -505,7 +509,11 @@ def _callback_classes() -> tuple[type, type, type]:
                 normalizer = ObservationNormalizer(rms.mean, rms.var, vec_normalize.clip_obs, vec_normalize.epsilon)
             self.last_eval_step = self.num_timesteps
             policy = ModelPursuerPolicy(
-                self.model.policy, name="model", normalizer=normalizer, base_policy=self.base_policy
+                self.model.policy,
+                name="model",
+                normalizer=normalizer,
+                base_policy=self.base_policy,
+                observe_base=self.observe_base,
             )
             self.model.policy.set_training_mode(False)
             results, returns = {}, None
@@ -864,6 +872,7 @@ def _learn(
             best,
             run.get("stop_at_capture_rate"),
             run_config.env_kwargs.get("base_policy"),
+            bool(run_config.env_kwargs.get("observe_base", False)),
         )
         callbacks.append(eval_cb)
     save_interval_s = float(run.get("save_interval_s", DEFAULT_SAVE_INTERVAL_S))

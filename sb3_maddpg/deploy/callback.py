@@ -92,8 +92,13 @@ class DeployCallback(BaseCallback):
             simulator = self.model.get_env().get_attr("simulator")[0]
         except (AttributeError, IndexError):  # not a pursuit-evasion front: no base policy
             simulator = None
-        base_policy = getattr(simulator, "base_policy", None)
-        return ModelPursuerPolicy(self.model.policy, name=name, observation=self.observation, base_policy=base_policy)
+        return ModelPursuerPolicy(
+            self.model.policy,
+            name=name,
+            observation=self.observation,
+            base_policy=getattr(simulator, "base_policy", None),
+            observe_base=getattr(simulator, "observe_base", False),
+        )
 
     def _fleet_config(self) -> FleetConfig:
         pursuer_policy = self._pursuer_policy()

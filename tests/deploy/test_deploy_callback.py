@@ -133,11 +133,12 @@ def test_the_robots_neighbours_speed_observation_carries_the_conditions_evader_s
 
 def test_a_residual_models_robots_turn_with_its_base_policy(tmp_path):
     """A model trained on an env with ``base_policy`` drives the robots with its actions added to the base, as in
-    training: with a zero actor the commanded turns are the scripted encircler's, and without the base they are 0."""
+    training: with a zero actor the commanded turns are the scripted encircler's, and without the base they are 0.
+    A model that observes its base gets the base turn appended to each robot's observation (else it cannot run)."""
     import torch as th
 
-    for base_policy in ("encircle", None):
-        model = small_model(tmp_path, base_policy=base_policy)
+    for base_policy, observe_base in (("encircle", False), ("encircle", True), (None, False)):
+        model = small_model(tmp_path, base_policy=base_policy, observe_base=observe_base)
         with th.no_grad():
             for parameter in model.policy.actor.parameters():
                 parameter.zero_()
