@@ -14,7 +14,7 @@ from pursuit_evasion.scripted import encircle, residual_turns
 from sb3_maddpg.application.config_checks import ConfigError
 from sb3_maddpg.application.evaluation import episode_rng, run_episodes
 from sb3_maddpg.application.policies import ModelPursuerPolicy, ScriptedPursuerPolicy, load_pursuer_policy
-from sb3_maddpg.application.run_config import validate_env_kwargs
+from sb3_maddpg.application.run_config import validate_entry, validate_env_kwargs
 
 
 def _poses(seed: int = 0, n_arenas: int = 4) -> tuple[np.ndarray, np.ndarray]:
@@ -77,6 +77,13 @@ def test_a_config_names_the_base_policy_and_a_bad_one_is_refused():
     validate_env_kwargs("PursuitEvasion-Encircle-C3-v0", {"base_policy": "encircle"}, "run.yml")
     with pytest.raises(ConfigError, match=r"run\.yml: env_kwargs\.base_policy must be null or one of .*'spiral'"):
         validate_env_kwargs("PursuitEvasion-Encircle-C3-v0", {"base_policy": "spiral"}, "run.yml")
+    with pytest.raises(ConfigError, match=r"env_kwargs\.base_policy must be null or one of .*\['encircle'\]"):
+        validate_env_kwargs("PursuitEvasion-Encircle-C3-v0", {"base_policy": ["encircle"]}, "run.yml")
+    entry = {"n_timesteps": 10, "env_kwargs": {"base_policy": "encircle"}}
+    with pytest.raises(ConfigError, match=r"residual policy\) train with `sb3-maddpg train` only"):
+        validate_entry("PursuitEvasion-Encircle-C3-v0", entry, for_zoo=True)
+    with pytest.raises(ConfigError, match=r"warmup_policy 'encircle' with env_kwargs\.base_policy 'encircle'"):
+        validate_entry("PursuitEvasion-Encircle-C3-v0", {**entry, "warmup_policy": "encircle"})
 
 
 def _zero_actor_model(env):
@@ -189,3 +196,37 @@ def test_a_model_that_observes_its_base_reads_the_base_turn_everywhere(tmp_path)
         ModelPursuerPolicy(model.policy, observation="paper", base_policy="encircle", observe_base=True)
     with pytest.raises(ValueError, match="observe_base needs a base_policy"):
         ModelPursuerPolicy(model.policy, observe_base=True)
+
+
+@pytest.mark.parametrize("observe_base", [False, True])
+def test_a_trained_residual_drives_the_same_in_evaluation_as_in_its_training_env(observe_base):
+    """The training side (the simulator adds the base in ``step`` and, with ``observe_base``, appends the base turn
+    in ``observe``) and the evaluation side (``ModelPursuerPolicy.act`` does both) give the same episodes, from
+    the same starts, for an actor with random weights (whose residual is not zero)."""
+    env = PursuitEvasionVecEnv(
+        n_envs=1, condition=3, observation="neighbours", base_policy="encircle", observe_base=observe_base
+    )
+    from sb3_maddpg import MADDPG
+
+    model = MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs={"net_arch": [16]}, seed=4)
+    config = make_config(3, max_steps=400)
+    simulator = PursuitEvasionSimulator(
+        config, n_arenas=6, observation="neighbours", base_policy="encircle", observe_base=observe_base
+    )
+    simulator.reset_arenas(range(6), [episode_rng(5, k) for k in range(6)])
+    captured_at = np.full(6, -1)
+    observations = simulator.observe()
+    for step in range(config.max_steps):
+        actions, _ = model.policy.predict(observations, deterministic=True)
+        result = simulator.step(np.asarray(actions).reshape(6, 3))
+        observations = result.observations
+        captured_at[result.terminated & (captured_at < 0)] = step + 1
+        simulator.captured[:] = False
+        if np.all(captured_at >= 0):
+            break
+    policy = ModelPursuerPolicy(model.policy, base_policy="encircle", observe_base=observe_base)
+    evaluated = run_episodes(policy, config, n_episodes=6, seed=5)
+    assert np.array_equal(evaluated.captured, captured_at >= 0)
+    assert np.array_equal(evaluated.steps[evaluated.captured], captured_at[captured_at >= 0])
+    scripted = run_episodes(ScriptedPursuerPolicy("encircle"), config, n_episodes=6, seed=5)
+    assert not np.array_equal(scripted.steps, evaluated.steps)  # the residual is not zero: the test can fail

@@ -192,7 +192,7 @@ class PursuitEvasionSimulator:
         base_policy: str | None = None,
         observe_base: bool = False,
     ) -> None:
-        if base_policy is not None and base_policy not in SCRIPTED_POLICIES:
+        if base_policy is not None and (not isinstance(base_policy, str) or base_policy not in SCRIPTED_POLICIES):
             raise ValueError(
                 f"unknown base_policy {base_policy!r}; expected None or one of {sorted(SCRIPTED_POLICIES)}"
             )

@@ -110,6 +110,8 @@ def _subset(simulator: PursuitEvasionSimulator, keep: np.ndarray) -> PursuitEvas
         simulator.evader_fn,
         n_arenas=int(np.count_nonzero(keep)),
         observation=simulator.observation_kind,
+        base_policy=simulator.base_policy,
+        observe_base=simulator.observe_base,
     )
     sub.pursuers = simulator.pursuers[keep].copy()
     sub.evader = simulator.evader[keep].copy()

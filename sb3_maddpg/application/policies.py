@@ -246,7 +246,7 @@ class ModelPursuerPolicy:
     ) -> None:
         if reward is not None and reward not in REWARD_KINDS:
             raise ValueError(f"{name}: unknown reward {reward!r}; expected None or one of {list(REWARD_KINDS)}")
-        if base_policy is not None and base_policy not in SCRIPTED_POLICIES:
+        if base_policy is not None and (not isinstance(base_policy, str) or base_policy not in SCRIPTED_POLICIES):
             raise ValueError(
                 f"{name}: unknown base_policy {base_policy!r}; expected None or one of {sorted(SCRIPTED_POLICIES)}"
             )

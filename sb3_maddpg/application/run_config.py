@@ -241,7 +241,7 @@ def validate_env_kwargs(env_id: str, env_kwargs: Any, where: str) -> ArenaConfig
             f"{where}: env_kwargs.observation must be one of {list(OBSERVATION_KINDS)}, got {observation!r}"
         )
     base_policy = merged.pop("base_policy", None)
-    if base_policy is not None and base_policy not in SCRIPTED_POLICIES:
+    if base_policy is not None and (not isinstance(base_policy, str) or base_policy not in SCRIPTED_POLICIES):
         raise ConfigError(
             f"{where}: env_kwargs.base_policy must be null or one of {sorted(SCRIPTED_POLICIES)}, got {base_policy!r}"
         )
@@ -376,6 +376,17 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
             f"{where}: warmup_policy names are resolved by `sb3-maddpg train` only; the zoo passes values to "
             f"MADDPG unchanged (remove it, or train with sb3-maddpg train)"
         )
+    env_kwargs = entry.get("env_kwargs") if isinstance(entry.get("env_kwargs"), dict) else {}
+    if for_zoo and (env_kwargs.get("base_policy") is not None or env_kwargs.get("observe_base")):
+        raise ConfigError(
+            f"{where}: env_kwargs.base_policy / observe_base (a residual policy) train with `sb3-maddpg train` only, "
+            f"whose run config.yml tells evaluate, record and deploy the model's base; the zoo's does not"
+        )
+    if entry.get("warmup_policy") is not None and env_kwargs.get("base_policy") is not None:
+        raise ConfigError(
+            f"{where}: warmup_policy {entry['warmup_policy']!r} with env_kwargs.base_policy "
+            f"{env_kwargs['base_policy']!r}: the warm-up's turns would be added to the base's; use one of them"
+        )
     if for_zoo and isinstance(entry.get("critic_learning_rate"), str):
         raise ConfigError(
             f"{where}: critic_learning_rate {entry['critic_learning_rate']!r}: the zoo converts only learning_rate's "
@@ -436,7 +447,7 @@ def _scenario_fit(
     ``(policy_kwargs, n_pursuers, obs_dim)`` for the networks' check."""
     env_kwargs = {**registered_kwargs(env_id), **(entry.get("env_kwargs") or {})}
     observation = check_observation(env_kwargs.get("observation"), env_kwargs.get("reward", "encircle"))
-    obs_dim = observation_dim(observation, arena.n_pursuers)
+    obs_dim = observation_dim(observation, arena.n_pursuers) + bool(env_kwargs.get("observe_base", False))
     value = entry.get("policy_kwargs") or {}
     policy_kwargs = eval_expression(value, f"{where}.policy_kwargs") if isinstance(value, str) else value
     check_memory_budget({**entry, "policy_kwargs": policy_kwargs}, arena.n_pursuers, obs_dim, where)
