@@ -75,9 +75,9 @@ def test_every_front_passes_the_base_policy(front):
 
 def test_a_config_names_the_base_policy_and_a_bad_one_is_refused():
     validate_env_kwargs("PursuitEvasion-Encircle-C3-v0", {"base_policy": "encircle"}, "run.yml")
-    with pytest.raises(ConfigError, match=r"run\.yml: env_kwargs\.base_policy must be null or one of .*'spiral'"):
+    with pytest.raises(ConfigError, match=r"run\.yml: env_kwargs: unknown base_policy 'spiral'; expected None or one"):
         validate_env_kwargs("PursuitEvasion-Encircle-C3-v0", {"base_policy": "spiral"}, "run.yml")
-    with pytest.raises(ConfigError, match=r"env_kwargs\.base_policy must be null or one of .*\['encircle'\]"):
+    with pytest.raises(ConfigError, match=r"env_kwargs: unknown base_policy \['encircle'\]; expected None or one"):
         validate_env_kwargs("PursuitEvasion-Encircle-C3-v0", {"base_policy": ["encircle"]}, "run.yml")
     entry = {"n_timesteps": 10, "env_kwargs": {"base_policy": "encircle"}}
     with pytest.raises(ConfigError, match=r"residual policy\) train with `sb3-maddpg train` only"):
@@ -123,7 +123,8 @@ def test_a_model_of_a_residual_run_is_driven_with_its_base(tmp_path):
 
 def test_the_training_evaluation_drives_a_residual_model_with_its_base(tmp_path):
     """The periodic evaluation of a run whose env has a base policy scores the actions added to the base, as the
-    training env steps them (a zero actor then captures exactly as the scripted encircler)."""
+    training env steps them (a zero actor then captures exactly as the scripted encircler); a run without one
+    scores the actions alone."""
     from sb3_maddpg.application.training import _callback_classes
 
     env = PursuitEvasionVecEnv(n_envs=1, condition=3, observation="neighbours", base_policy="encircle")
@@ -131,9 +132,11 @@ def test_the_training_evaluation_drives_a_residual_model_with_its_base(tmp_path)
     model._setup_learn(10)  # the logger and episode buffers that learn() gives the callbacks
     _, eval_class, _ = _callback_classes()
     config = make_config(3, max_steps=300)
-    for base_policy, expected in (("encircle", ScriptedPursuerPolicy("encircle")), (None, None)):
-        callback = eval_class(tmp_path, {3: config}, "encircle", "voronoi", 1, 6, 3, base_policy=base_policy)
-        callback.init_callback(model)
+    plain = _zero_actor_model(PursuitEvasionVecEnv(n_envs=1, condition=3, observation="neighbours"))
+    plain._setup_learn(10)
+    for trained, expected in ((model, ScriptedPursuerPolicy("encircle")), (plain, None)):
+        callback = eval_class(tmp_path, {3: config}, "encircle", "voronoi", 1, 6, 3)
+        callback.init_callback(trained)
         result = callback.evaluate()[3]
         if expected is not None:
             scripted = run_episodes(expected, config, n_episodes=6, seed=3)
@@ -159,9 +162,9 @@ def test_observe_base_appends_the_base_turn_the_next_step_starts_from():
     np.testing.assert_array_equal(obs[..., :-1], plain.observe())
     with pytest.raises(ValueError, match="observe_base must be a bool, and True only with a base_policy; got True"):
         PursuitEvasionSimulator(config, observe_base=True)
-    with pytest.raises(ConfigError, match=r"env_kwargs\.observe_base must be true or false, and true only with"):
+    with pytest.raises(ConfigError, match=r"env_kwargs: observe_base must be a bool, and True only with a base_polic"):
         validate_env_kwargs("PursuitEvasion-Encircle-C3-v0", {"observe_base": True}, "run.yml")
-    with pytest.raises(ConfigError, match=r"env_kwargs\.observe_base .* got 'yes'"):
+    with pytest.raises(ConfigError, match=r"env_kwargs: observe_base .* got 'yes'"):
         validate_env_kwargs("PursuitEvasion-Encircle-C3-v0", {"base_policy": "encircle", "observe_base": "yes"}, "r")
 
 
@@ -187,14 +190,12 @@ def test_a_model_that_observes_its_base_reads_the_base_turn_everywhere(tmp_path)
     assert np.array_equal(learned.steps, scripted.steps) and np.array_equal(learned.captured, scripted.captured)
     model._setup_learn(10)
     _, eval_class, _ = _callback_classes()
-    callback = eval_class(
-        tmp_path, {3: config}, "encircle", "voronoi", 1, 6, 3, base_policy="encircle", observe_base=True
-    )
+    callback = eval_class(tmp_path, {3: config}, "encircle", "voronoi", 1, 6, 3)
     callback.init_callback(model)
     assert callback.evaluate()[3].n_captured == int(scripted.captured.sum())
     with pytest.raises(ValueError, match="observation 'paper' plus the base turn has 12 values per pursuer"):
         ModelPursuerPolicy(model.policy, observation="paper", base_policy="encircle", observe_base=True)
-    with pytest.raises(ValueError, match="observe_base needs a base_policy"):
+    with pytest.raises(ValueError, match="observe_base must be a bool, and True only with a base_policy"):
         ModelPursuerPolicy(model.policy, observe_base=True)
 
 

@@ -28,7 +28,7 @@ from pursuit_evasion.evaders import EvaderContext, EvaderFn, evader_context, mak
 from pursuit_evasion.geometry import control_circle, wrap_angle
 from pursuit_evasion.observations import check_observation, observation_bounds, observe
 from pursuit_evasion.rewards import reward as compute_reward
-from pursuit_evasion.scripted import SCRIPTED_POLICIES, make_scripted_policy, residual_turns, with_base_turns
+from pursuit_evasion.scripted import check_base_policy, make_scripted_policy, residual_turns, with_base_turns
 
 #: ``info`` key set at the last step of an episode: its simulated duration in seconds (steps times ``dt``).
 EPISODE_SECONDS_KEY = "episode_seconds"
@@ -192,12 +192,7 @@ class PursuitEvasionSimulator:
         base_policy: str | None = None,
         observe_base: bool = False,
     ) -> None:
-        if base_policy is not None and (not isinstance(base_policy, str) or base_policy not in SCRIPTED_POLICIES):
-            raise ValueError(
-                f"unknown base_policy {base_policy!r}; expected None or one of {sorted(SCRIPTED_POLICIES)}"
-            )
-        if not isinstance(observe_base, bool) or (observe_base and base_policy is None):
-            raise ValueError(f"observe_base must be a bool, and True only with a base_policy; got {observe_base!r}")
+        check_base_policy(base_policy, observe_base)
         self.base_policy = base_policy
         self.observe_base = observe_base
         if reward not in REWARD_KINDS:

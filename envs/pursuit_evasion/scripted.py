@@ -15,6 +15,7 @@ __all__ = [
     "SCRIPTED_POLICIES",
     "PursuerPolicyFn",
     "add_residual",
+    "check_base_policy",
     "encircle",
     "make_scripted_policy",
     "pure_pursuit",
@@ -84,6 +85,15 @@ def make_scripted_policy(name: str) -> PursuerPolicyFn:
     if name not in SCRIPTED_POLICIES:
         raise ValueError(f"unknown scripted policy {name!r}; expected one of {sorted(SCRIPTED_POLICIES)}")
     return SCRIPTED_POLICIES[name]
+
+
+def check_base_policy(base_policy: object, observe_base: object = False) -> None:
+    """Refuse a ``base_policy`` that is neither ``None`` nor a name of :data:`SCRIPTED_POLICIES`, and an
+    ``observe_base`` that is not a bool or is ``True`` without a base policy (``ValueError`` naming the value)."""
+    if base_policy is not None and (not isinstance(base_policy, str) or base_policy not in SCRIPTED_POLICIES):
+        raise ValueError(f"unknown base_policy {base_policy!r}; expected None or one of {sorted(SCRIPTED_POLICIES)}")
+    if not isinstance(observe_base, bool) or (observe_base and base_policy is None):
+        raise ValueError(f"observe_base must be a bool, and True only with a base_policy; got {observe_base!r}")
 
 
 def residual_turns(

@@ -24,7 +24,13 @@ from pursuit_evasion.observations import (
     observation_dim,
 )
 from pursuit_evasion.registration import is_pursuit_evasion_id
-from pursuit_evasion.scripted import SCRIPTED_POLICIES, add_residual, make_scripted_policy, with_base_turns
+from pursuit_evasion.scripted import (
+    SCRIPTED_POLICIES,
+    add_residual,
+    check_base_policy,
+    make_scripted_policy,
+    with_base_turns,
+)
 from sb3_maddpg.application.config_checks import ConfigError
 from sb3_maddpg.application.run_config import RunConfig, load_yaml, validate_env_kwargs
 from sb3_maddpg.application.safe_loading import load_policy_without_unpickling, load_vecnormalize_without_unpickling
@@ -42,6 +48,7 @@ __all__ = [
     "run_config_path",
     "TrainedScenario",
     "trained_scenario",
+    "training_env_base",
     "load_pursuer_policy",
     "resolve_model_path",
 ]
@@ -246,12 +253,10 @@ class ModelPursuerPolicy:
     ) -> None:
         if reward is not None and reward not in REWARD_KINDS:
             raise ValueError(f"{name}: unknown reward {reward!r}; expected None or one of {list(REWARD_KINDS)}")
-        if base_policy is not None and (not isinstance(base_policy, str) or base_policy not in SCRIPTED_POLICIES):
-            raise ValueError(
-                f"{name}: unknown base_policy {base_policy!r}; expected None or one of {sorted(SCRIPTED_POLICIES)}"
-            )
-        if observe_base and base_policy is None:
-            raise ValueError(f"{name}: observe_base needs a base_policy")
+        try:
+            check_base_policy(base_policy, observe_base)
+        except ValueError as exc:
+            raise ValueError(f"{name}: {exc}") from None
         self.base_policy = base_policy
         self.observe_base = bool(observe_base)
         space = getattr(policy, "observation_space", None)
@@ -385,6 +390,17 @@ class ModelPursuerPolicy:
         base = f", base_policy={self.base_policy!r}" if self.base_policy is not None else ""
         base += ", observe_base=True" if self.observe_base else ""
         return f"ModelPursuerPolicy({self.name!r}, observation={self.observation!r}{base})"
+
+
+def training_env_base(model: Any) -> tuple[str | None, bool]:
+    """``(base_policy, observe_base)`` of the pursuit-evasion env a model trains in (a residual policy's scripted
+    base, :mod:`pursuit_evasion.scripted`), for the callbacks that run the model being trained; ``(None, False)``
+    for a model without such an env."""
+    try:
+        simulator = model.get_env().get_attr("simulator")[0]
+    except (AttributeError, IndexError):  # no env, or not a pursuit-evasion front
+        return None, False
+    return getattr(simulator, "base_policy", None), bool(getattr(simulator, "observe_base", False))
 
 
 def _model_label(path: Path) -> str:

@@ -40,7 +40,7 @@ from pursuit_evasion.core import check_mixtures
 from pursuit_evasion.evaders import make_evader
 from pursuit_evasion.observations import OBSERVATION_KINDS, check_observation, observation_dim
 from pursuit_evasion.registration import SCENARIO_ENV_IDS, is_pursuit_evasion_id, registered_kwargs
-from pursuit_evasion.scripted import SCRIPTED_POLICIES
+from pursuit_evasion.scripted import check_base_policy
 from sb3_maddpg.application.config_checks import (
     ConfigError,
     check_callback_kwargs,
@@ -240,17 +240,10 @@ def validate_env_kwargs(env_id: str, env_kwargs: Any, where: str) -> ArenaConfig
         raise ConfigError(
             f"{where}: env_kwargs.observation must be one of {list(OBSERVATION_KINDS)}, got {observation!r}"
         )
-    base_policy = merged.pop("base_policy", None)
-    if base_policy is not None and (not isinstance(base_policy, str) or base_policy not in SCRIPTED_POLICIES):
-        raise ConfigError(
-            f"{where}: env_kwargs.base_policy must be null or one of {sorted(SCRIPTED_POLICIES)}, got {base_policy!r}"
-        )
-    observe_base = merged.pop("observe_base", False)
-    if not isinstance(observe_base, bool) or (observe_base and base_policy is None):
-        raise ConfigError(
-            f"{where}: env_kwargs.observe_base must be true or false, and true only with a base_policy; "
-            f"got {observe_base!r}"
-        )
+    try:
+        check_base_policy(merged.pop("base_policy", None), merged.pop("observe_base", False))
+    except ValueError as exc:
+        raise ConfigError(f"{where}: env_kwargs: {exc}") from None
     evader = merged.pop("evader", "voronoi")
     try:
         make_evader(evader)

@@ -52,7 +52,12 @@ import numpy as np
 import sb3_maddpg
 from pursuit_evasion.config import ArenaConfig, make_config, parse_conditions
 from sb3_maddpg.application.evaluation import ConditionResult, run_episodes, summarize
-from sb3_maddpg.application.policies import ModelPursuerPolicy, ObservationNormalizer, ScriptedPursuerPolicy
+from sb3_maddpg.application.policies import (
+    ModelPursuerPolicy,
+    ObservationNormalizer,
+    ScriptedPursuerPolicy,
+    training_env_base,
+)
 from sb3_maddpg.application.run_config import (
     ConfigError,
     RunConfig,
@@ -258,7 +263,7 @@ def eval_scenario(run_config: RunConfig, condition: int | None = None) -> tuple[
     kwargs.pop("render_mode", None)
     kwargs.pop("evader_training_scale", None)
     kwargs.pop("observation", None)  # the model's own (inferred from its observation size when it is evaluated)
-    kwargs.pop("base_policy", None)  # added by the evaluated policy (PaperEvalCallback's base_policy)
+    kwargs.pop("base_policy", None)  # added by the evaluated policy (from the training env, training_env_base)
     kwargs.pop("observe_base", None)
     kwargs.pop("max_steps", None)  # the protocol's 250 s limit, however long the training episodes are
     return make_config(first if condition is None else condition, **kwargs), reward, evader
@@ -443,9 +448,6 @@ def _callback_classes() -> tuple[type, type, type]:
         :param best: the best evaluation so far (from ``best.json`` when resuming).
         :param stop_at: stop training after an evaluation whose first condition's capture rate is at least this
             (``None``: never); the step is kept in ``stopped_at``.
-        :param base_policy: the training env's ``base_policy`` (a residual policy's scripted base), which the
-            evaluated policy's actions are added to as in training.
-        :param observe_base: the training env's ``observe_base``: the evaluated actors read the base turns too.
         """
 
         def __init__(
@@ -459,13 +461,9 @@ def _callback_classes() -> tuple[type, type, type]:
             seed: int,
             best: dict[str, Any] | None = None,
             stop_at: float | None = None,
-            base_policy: str | None = None,
-            observe_base: bool = False,
         ) -> None:
             super().__init__()
             self.run_dir = run_dir
-            self.base_policy = base_policy
-            self.observe_base = observe_base
             self.stop_at = stop_at
             self.stopped_at: int | None = None
             self.configs = configs
@@ -508,12 +506,13 @@ def _callback_classes() -> tuple[type, type, type]:
                 rms = vec_normalize.obs_rms
                 normalizer = ObservationNormalizer(rms.mean, rms.var, vec_normalize.clip_obs, vec_normalize.epsilon)
             self.last_eval_step = self.num_timesteps
+            base_policy, observe_base = training_env_base(self.model)  # a residual policy runs on its base
             policy = ModelPursuerPolicy(
                 self.model.policy,
                 name="model",
                 normalizer=normalizer,
-                base_policy=self.base_policy,
-                observe_base=self.observe_base,
+                base_policy=base_policy,
+                observe_base=observe_base,
             )
             self.model.policy.set_training_mode(False)
             results, returns = {}, None
@@ -871,8 +870,6 @@ def _learn(
             run["eval_seed"],
             best,
             run.get("stop_at_capture_rate"),
-            run_config.env_kwargs.get("base_policy"),
-            bool(run_config.env_kwargs.get("observe_base", False)),
         )
         callbacks.append(eval_cb)
     save_interval_s = float(run.get("save_interval_s", DEFAULT_SAVE_INTERVAL_S))

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EventCallback
 
-from sb3_maddpg.application.policies import ModelPursuerPolicy
+from sb3_maddpg.application.policies import ModelPursuerPolicy, training_env_base
 from sb3_maddpg.deploy.clock import MonotonicClock
 from sb3_maddpg.deploy.fleet_config import (
     FleetConfig,
@@ -88,16 +88,13 @@ class DeployCallback(BaseCallback):
         it has the model's observation size, so that an override cannot feed the actors another input), with the
         training env's base policy when the model is a residual policy (its actions added to a scripted policy's
         turns, as in training)."""
-        try:
-            simulator = self.model.get_env().get_attr("simulator")[0]
-        except (AttributeError, IndexError):  # not a pursuit-evasion front: no base policy
-            simulator = None
+        base_policy, observe_base = training_env_base(self.model)
         return ModelPursuerPolicy(
             self.model.policy,
             name=name,
             observation=self.observation,
-            base_policy=getattr(simulator, "base_policy", None),
-            observe_base=getattr(simulator, "observe_base", False),
+            base_policy=base_policy,
+            observe_base=observe_base,
         )
 
     def _fleet_config(self) -> FleetConfig:
