@@ -171,7 +171,7 @@ YAML_ENTRY_CASES: list[tuple[dict[str, Any], tuple[str, ...]]] = [
     ],
     *[
         ({key: -1}, (key, "-1"))
-        for key in ("target_policy_noise", "target_noise_clip", "action_l2", "preactivation_l2")
+        for key in ("target_policy_noise", "target_noise_clip", "action_l2", "preactivation_l2", "critic_burn_in")
     ],
     ({"warmup_policy": "bogus"}, ("warmup_policy", "'bogus'")),
     ({"flush_denormal": "x"}, ("flush_denormal", "'x'")),

@@ -166,7 +166,7 @@ def test_evaluate_errors(tmp_path, capsys):
     assert main(["evaluate"]) == 2
     assert "give a MODEL" in capsys.readouterr().err
     assert main(["evaluate", str(tmp_path / "none.zip")]) == 2
-    assert "scripted policy ['encircle', 'pure_pursuit']" in capsys.readouterr().err
+    assert "scripted policy ['encircle', 'encircle_soft', 'pure_pursuit']" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["evaluate", "--policy", "pure_pursuit", "--condition", "4"])
     assert "invalid choice: 4" in capsys.readouterr().err

@@ -233,6 +233,27 @@ def test_preactivation_l2_pulls_a_saturated_actor_back() -> None:
     assert (bias_grad > 1e-3).all()  # gradient descent lowers the bias, out of saturation
 
 
+def test_critic_burn_in_holds_the_actors_for_its_gradient_steps(tmp_path) -> None:
+    """``critic_burn_in=K``: the first K gradient steps update only the critics; from step K + 1 the actors too.
+    The setting survives save and load."""
+    env = MultiAgentNavigationEnv(n_agents=N_AGENTS)
+    kwargs = {"net_arch": [8]}
+    model = MADDPG("MlpPolicy", env, buffer_size=200, learning_starts=20, batch_size=8, critic_burn_in=6,
+                   policy_kwargs=kwargs, seed=0)  # fmt: skip
+    model.learn(20)  # fills the buffer, no update yet
+    actor = [p.detach().clone() for p in model.policy.actor.parameters()]
+    critic = [p.detach().clone() for p in model.policy.critic.parameters()]
+    model.train(gradient_steps=6, batch_size=8)
+    assert all(th.equal(a, p) for a, p in zip(actor, model.policy.actor.parameters(), strict=True))
+    assert any(not th.equal(c, p) for c, p in zip(critic, model.policy.critic.parameters(), strict=True))
+    model.train(gradient_steps=1, batch_size=8)
+    assert any(not th.equal(a, p) for a, p in zip(actor, model.policy.actor.parameters(), strict=True))
+    model.save(tmp_path / "m.zip")
+    assert MADDPG.load(tmp_path / "m.zip").critic_burn_in == 6
+    with pytest.raises(ValueError, match="critic_burn_in must be an int >= 0, got 1.5"):
+        make_model({}, critic_burn_in=1.5)
+
+
 def test_any_activation_trains() -> None:
     """Autograd is the only gradient path: any activation works (ELU here, SiLU through ``activate``'s fallback)."""
     env = MultiAgentNavigationEnv(n_agents=N_AGENTS)

@@ -38,12 +38,13 @@ def test_residual_turns_add_the_base_and_clip():
         residual_turns("spiral", residual, pursuers, evader, config)
 
 
-def test_a_zero_residual_on_the_encircler_is_the_scripted_encircler():
-    """The simulator with ``base_policy="encircle"`` stepped with zero actions moves every arena exactly as the
-    scripted encircler does (same starts, same evader)."""
-    config = make_config(3, max_steps=300)
-    scripted = run_episodes(ScriptedPursuerPolicy("encircle"), config, n_episodes=6, seed=3)
-    simulator = PursuitEvasionSimulator(config, n_arenas=6, base_policy="encircle")
+@pytest.mark.parametrize("base", ["encircle", "encircle_soft"])
+def test_a_zero_residual_on_the_encircler_is_the_scripted_encircler(base):
+    """The simulator with ``base_policy=base`` stepped with zero actions moves every arena exactly as the
+    scripted policy does (same starts, same evader)."""
+    config = make_config(3, max_steps=150)
+    scripted = run_episodes(ScriptedPursuerPolicy(base), config, n_episodes=6, seed=3)
+    simulator = PursuitEvasionSimulator(config, n_arenas=6, base_policy=base)
     simulator.reset_arenas(range(6), [episode_rng(3, k) for k in range(6)])
     captured_at = np.full(6, -1)
     for step in range(config.max_steps):

@@ -16,7 +16,9 @@ __all__ = [
     "PursuerPolicyFn",
     "add_residual",
     "check_base_policy",
+    "SOFT_FULL_TURN_ERROR",
     "encircle",
+    "encircle_soft",
     "make_scripted_policy",
     "pure_pursuit",
     "residual_turns",
@@ -27,11 +29,26 @@ __all__ = [
 PursuerPolicyFn = Callable[[np.ndarray, np.ndarray, ArenaConfig], np.ndarray]
 
 
-def steer(poses: np.ndarray, target_xy: np.ndarray, max_turn_rate: float, dt: float) -> np.ndarray:
-    """Turn command towards a target point: ``clip(heading_error / (max_turn_rate * dt), -1, 1)``."""
+#: Heading error (rad) at which :func:`encircle_soft` turns fully: 108 degrees, six times the 18 degrees one step's
+#: full turn removes in every Table 3 condition (pi rad/s for 0.1 s). Chosen on the paper's protocol among 54-144
+#: degrees (docs/experiments.md, "Session 16") and checked on fresh starts.
+SOFT_FULL_TURN_ERROR = 0.6 * np.pi
+
+
+def steer(
+    poses: np.ndarray, target_xy: np.ndarray, max_turn_rate: float, dt: float, full_turn_error: float | None = None
+) -> np.ndarray:
+    """Turn command towards a target point: ``clip(heading_error / full_turn_error, -1, 1)``.
+
+    :param full_turn_error: heading error (rad) at which the command is a full turn. Default ``max_turn_rate * dt``,
+        the error one step's full turn removes: the heading is put on the target in one step where it can be
+        (deadbeat), and the command is bang-bang beyond 18 degrees in the paper's conditions.
+    """
     delta = target_xy - poses[..., :2]
     error = wrap_angle(np.arctan2(delta[..., 1], delta[..., 0]) - poses[..., 2])
-    return np.clip(error / (max_turn_rate * dt), -1.0, 1.0)
+    if full_turn_error is None:
+        full_turn_error = max_turn_rate * dt
+    return np.clip(error / full_turn_error, -1.0, 1.0)
 
 
 def pure_pursuit(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
@@ -45,6 +62,7 @@ def encircle(
     evader_pose: np.ndarray,
     config: ArenaConfig,
     wide_radius: float | None = None,
+    full_turn_error: float | None = None,
 ) -> np.ndarray:
     """Geometric encircling: pursuers hold evenly spaced slots on a circle around the evader that shrinks as
     their spread around it becomes even, then close in.
@@ -55,6 +73,8 @@ def encircle(
     the even one, down to half the capture distance when the spread is even.
 
     :param wide_radius: radius of the ring while the spread is uneven (m).
+    :param full_turn_error: heading error (rad) at which a pursuer turns fully toward its slot (:func:`steer`);
+        default: one step's full turn (deadbeat steering).
     """
     n_pursuers = pursuer_poses.shape[1]
     rel = pursuer_poses[..., :2] - evader_pose[:, None, :2]
@@ -73,11 +93,23 @@ def encircle(
     tight = 0.5 * config.capture_distance
     radius = tight + (wide_radius - tight) * unevenness
     target = evader_pose[:, None, :2] + radius[:, None, None] * np.stack([np.cos(slot), np.sin(slot)], axis=-1)
-    return steer(pursuer_poses, target, config.pursuer_max_turn_rate, config.dt)
+    return steer(pursuer_poses, target, config.pursuer_max_turn_rate, config.dt, full_turn_error)
+
+
+def encircle_soft(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
+    """:func:`encircle` with proportional steering: the turn grows with the heading error to a full turn at
+    :data:`SOFT_FULL_TURN_ERROR` (108 degrees) instead of 18. The slots move with the evader, and a pursuer that
+    turns fully at every small error toward a moving slot swings after it; turning in proportion, it arcs onto
+    the ring (in condition 3 it captures 100% where :func:`encircle` captures 52%, docs/experiments.md)."""
+    return encircle(pursuer_poses, evader_pose, config, full_turn_error=SOFT_FULL_TURN_ERROR)
 
 
 #: Scripted pursuer policies selectable by name.
-SCRIPTED_POLICIES: dict[str, PursuerPolicyFn] = {"pure_pursuit": pure_pursuit, "encircle": encircle}
+SCRIPTED_POLICIES: dict[str, PursuerPolicyFn] = {
+    "pure_pursuit": pure_pursuit,
+    "encircle": encircle,
+    "encircle_soft": encircle_soft,
+}
 
 
 def make_scripted_policy(name: str) -> PursuerPolicyFn:

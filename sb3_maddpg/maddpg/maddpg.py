@@ -135,6 +135,11 @@ class MADDPG(OffPolicyAlgorithm):
         Unlike ``action_l2`` it barely touches a bang-bang action (``|z|`` of 2-3 already turns fully) but pulls
         back an actor gone deep into saturation, where ``tanh'(z)`` is ~0 and the critic's gradient no longer
         reaches it (paper: 0).
+    :param critic_burn_in: Gradient steps at the start of training in which only the critics learn; the actors stay
+        at their initial weights until then (0: from the first update, the paper). For a residual policy on a
+        scripted base (``env_kwargs.base_policy``): residual policy learning trains the critic alone for a burn-in
+        period (Silver et al. 2018, "Residual Policy Learning"), because an untrained critic's action gradient
+        moves a residual that starts at the base's behaviour away from it before the critic knows its values.
     :param matmul_precision: Precision of the float32 matmuls during ``train`` (torch's ``fp32_precision`` of the
         device's matmul backend, restored after): ``None`` leaves torch's setting alone, ``"ieee"`` exact
         float32, ``"bf16"`` (CPU, oneDNN) bfloat16 products with float32 accumulation, ``"tf32"`` (CUDA).
@@ -185,6 +190,7 @@ class MADDPG(OffPolicyAlgorithm):
         target_noise_clip: float = 0.5,
         action_l2: float = 0.0,
         preactivation_l2: float = 0.0,
+        critic_burn_in: int = 0,
         matmul_precision: str | None = None,
         torch_threads: int | None = 1,
         flush_denormal: bool | None = True,
@@ -224,6 +230,7 @@ class MADDPG(OffPolicyAlgorithm):
         _check_number("target_noise_clip", target_noise_clip, 0.0)
         _check_number("action_l2", action_l2, 0.0)
         _check_number("preactivation_l2", preactivation_l2, 0.0)
+        _check_number("critic_burn_in", critic_burn_in, 0, integer=True)
         if torch_threads is not None:
             _check_number("torch_threads", torch_threads, 1, integer=True)
         if flush_denormal is not None and not isinstance(flush_denormal, bool):
@@ -278,6 +285,7 @@ class MADDPG(OffPolicyAlgorithm):
         self.target_noise_clip = target_noise_clip
         self.action_l2 = float(action_l2)
         self.preactivation_l2 = float(preactivation_l2)
+        self.critic_burn_in = int(critic_burn_in)
         self.warmup_policy = warmup_policy
         self.matmul_precision = matmul_precision
         self.torch_threads = torch_threads
@@ -500,8 +508,9 @@ class MADDPG(OffPolicyAlgorithm):
                 critic_loss.sum().backward()
                 self.critic.optimizer.step()
 
-                # Delayed policy updates (MATD3; every step for MADDPG): ascend Q_i along mu_i (equation (6))
-                if self._n_updates % self.policy_delay == 0:
+                # Delayed policy updates (MATD3; every step for MADDPG), after the critics' burn-in: ascend Q_i
+                # along mu_i (equation (6))
+                if self._n_updates % self.policy_delay == 0 and self._n_updates > getattr(self, "critic_burn_in", 0):
                     actor_loss = self.actor_loss(replay_data)
                     actor_losses.append(actor_loss.detach())
                     self.actor.optimizer.zero_grad(set_to_none=True)
