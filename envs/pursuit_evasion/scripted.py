@@ -30,8 +30,9 @@ PursuerPolicyFn = Callable[[np.ndarray, np.ndarray, ArenaConfig], np.ndarray]
 
 
 #: Heading error (rad) at which :func:`encircle_soft` turns fully: 108 degrees, six times the 18 degrees one step's
-#: full turn removes in every Table 3 condition (pi rad/s for 0.1 s). Chosen on the paper's protocol among 54-144
-#: degrees (docs/experiments.md, "Session 16") and checked on fresh starts.
+#: full turn removes in every Table 3 condition (pi rad/s for 0.1 s). Chosen on the paper's protocol among 18-288
+#: degrees (docs/experiments.md, session 16: 100% in conditions 1-3 on two sets of starts, where 90 degrees misses
+#: condition-1 episodes, and 87% against `flee` where 126 degrees gets 69%).
 SOFT_FULL_TURN_ERROR = 0.6 * np.pi
 
 
@@ -98,9 +99,9 @@ def encircle(
 
 def encircle_soft(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
     """:func:`encircle` with proportional steering: the turn grows with the heading error to a full turn at
-    :data:`SOFT_FULL_TURN_ERROR` (108 degrees) instead of 18. The slots move with the evader, and a pursuer that
-    turns fully at every small error toward a moving slot swings after it; turning in proportion, it arcs onto
-    the ring (in condition 3 it captures 100% where :func:`encircle` captures 52%, docs/experiments.md)."""
+    :data:`SOFT_FULL_TURN_ERROR` (108 degrees) instead of 18, the one constant in which the two differ. On the
+    paper's protocol it captures 100% in conditions 1-3 where :func:`encircle` captures 52% in condition 3
+    (docs/experiments.md, session 16)."""
     return encircle(pursuer_poses, evader_pose, config, full_turn_error=SOFT_FULL_TURN_ERROR)
 
 
