@@ -178,7 +178,7 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
         (
             "PursuitEvasion-v0",
             {"warmup_policy": "random"},
-            r"warmup_policy must be null or one of \['pure_pursuit', 'encircle'\], got 'random'",
+            r"warmup_policy must be null or one of \['pure_pursuit', 'encircle', 'encircle_soft'\], got 'random'",
         ),
         (
             "PursuitEvasion-v0",
@@ -264,20 +264,21 @@ def test_overrides_are_validated_too(tmp_path):
     assert yaml.safe_load(resolved.to_yaml()) == {"PursuitEvasion-Encircle-C1-v0": {**BASE, "n_timesteps": 77}}
 
 
-def test_warmup_policy_names_become_scripted_controllers_in_the_training_layer(tmp_path):
+@pytest.mark.parametrize("name", ["encircle", "encircle_soft"])
+def test_warmup_policy_names_become_scripted_controllers_in_the_training_layer(tmp_path, name):
     from sb3_maddpg import MADDPG
     from sb3_maddpg.application.policies import ScriptedPursuerPolicy
     from sb3_maddpg.application.training import attach_warmup_policy, make_train_env
 
     path = tmp_path / "c.yml"
-    entry = {**BASE, "warmup_policy": "encircle", "learning_starts": 30, "buffer_size": 100}
+    entry = {**BASE, "warmup_policy": name, "learning_starts": 30, "buffer_size": 100}
     path.write_text(yaml.safe_dump({"PursuitEvasion-Encircle-C3-v0": entry}))
     run_config = load_run_config(path)
     policy, kwargs = build_model_kwargs(run_config.hyperparams, 3)
     assert "warmup_policy" not in kwargs
     model = MADDPG(policy, make_train_env(run_config, 0), **kwargs)
     attach_warmup_policy(model, run_config)
-    assert isinstance(model.warmup_policy, ScriptedPursuerPolicy) and model.warmup_policy.name == "encircle"
+    assert isinstance(model.warmup_policy, ScriptedPursuerPolicy) and model.warmup_policy.name == name
     assert model.warmup_policy.config.evader_speed == 12.5  # condition 3's scenario
     with pytest.raises(ConfigError, match="warmup_policy names are resolved by `sb3-maddpg train` only"):
         validate_entry("PursuitEvasion-v0", {**BASE, "warmup_policy": "encircle"}, for_zoo=True)

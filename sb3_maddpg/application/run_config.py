@@ -40,7 +40,7 @@ from pursuit_evasion.core import check_mixtures
 from pursuit_evasion.evaders import make_evader
 from pursuit_evasion.observations import OBSERVATION_KINDS, check_observation, observation_dim
 from pursuit_evasion.registration import SCENARIO_ENV_IDS, is_pursuit_evasion_id, registered_kwargs
-from pursuit_evasion.scripted import check_base_policy
+from pursuit_evasion.scripted import SCRIPTED_POLICIES, check_base_policy
 from sb3_maddpg.application.config_checks import (
     ConfigError,
     check_callback_kwargs,
@@ -110,8 +110,9 @@ ENV_ARGUMENTS: tuple[str, ...] = (
     "render_mode",
 )
 RENDER_MODES: tuple[Any, ...] = (None, "rgb_array", "human")
-#: ``warmup_policy`` names: scripted controllers the training layer builds for the entry's scenario.
-WARMUP_POLICY_NAMES: tuple[str, ...] = ("pure_pursuit", "encircle")
+#: ``warmup_policy`` names: scripted controllers the training layer builds for the entry's scenario (every one of
+#: :data:`~pursuit_evasion.scripted.SCRIPTED_POLICIES`, as for ``base_policy``).
+WARMUP_POLICY_NAMES: tuple[str, ...] = tuple(SCRIPTED_POLICIES)
 
 
 def _is_int(value: Any) -> bool:

@@ -27,7 +27,8 @@ def make_policy(
     """The policy of a model zip or a scripted controller by name (exactly one of them).
 
     :param model: the MADDPG zip, read without unpickling unless ``trust_model`` (see docs/security.md).
-    :param scripted: ``"pure_pursuit"`` or ``"encircle"``.
+    :param scripted: a name of :data:`~pursuit_evasion.scripted.SCRIPTED_POLICIES` (``"pure_pursuit"``,
+        ``"encircle"``, ``"encircle_soft"``).
     :param observation: the observation the model must read, if the caller names one (``--observation``): a
         model that reads another is refused; ``None``: the model's own (its run's ``config.yml``, else told from
         its size).
