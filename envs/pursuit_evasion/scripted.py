@@ -13,10 +13,10 @@ from pursuit_evasion.geometry import wrap_angle
 
 __all__ = [
     "SCRIPTED_POLICIES",
+    "SOFT_FULL_TURN_ERROR",
     "PursuerPolicyFn",
     "add_residual",
     "check_base_policy",
-    "SOFT_FULL_TURN_ERROR",
     "encircle",
     "encircle_soft",
     "make_scripted_policy",

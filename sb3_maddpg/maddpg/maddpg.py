@@ -510,7 +510,7 @@ class MADDPG(OffPolicyAlgorithm):
 
                 # Delayed policy updates (MATD3; every step for MADDPG), after the critics' burn-in: ascend Q_i
                 # along mu_i (equation (6))
-                if self._n_updates % self.policy_delay == 0 and self._n_updates > getattr(self, "critic_burn_in", 0):
+                if self._n_updates % self.policy_delay == 0 and self._n_updates > self.critic_burn_in:
                     actor_loss = self.actor_loss(replay_data)
                     actor_losses.append(actor_loss.detach())
                     self.actor.optimizer.zero_grad(set_to_none=True)
