@@ -114,12 +114,69 @@ def test_a_model_of_a_residual_run_is_driven_with_its_base(tmp_path):
     scripted = run_episodes(ScriptedPursuerPolicy("encircle"), config, n_episodes=6, seed=3)
     assert np.array_equal(learned.captured, scripted.captured)
     assert np.array_equal(learned.steps, scripted.steps)
-    (tmp_path / "config.yml").unlink()  # without its config the same model is driven by its actions alone
+    (tmp_path / "config.yml").unlink()  # without its config a zip that records nothing is driven by its actions
     alone = load_pursuer_policy(tmp_path / "best_model.zip")
     assert alone.base_policy is None
     assert np.array_equal(alone.act(observations, pursuers, evader, config), np.zeros((1, 3)))
     with pytest.raises(ValueError, match="unknown base_policy 'spiral'"):
         ModelPursuerPolicy(model.policy, base_policy="spiral")
+
+
+def test_a_residual_zip_handed_over_alone_is_driven_with_the_base_it_records(tmp_path):
+    """``sb3-maddpg train`` records the scenario on the model (``record_scenario``); SB3 saves it into the zip's
+    JSON data, so the zip alone (no config.yml) is read with its observation, reward and base, checkpoints
+    included, and ``MADDPG.load`` restores it; a garbled record is refused naming the zip."""
+    import zipfile
+
+    from sb3_maddpg import MADDPG
+    from sb3_maddpg.application.policies import SCENARIO_ATTRIBUTE, recorded_scenario
+    from sb3_maddpg.application.training import TrainOptions, start_training
+
+    entry = {
+        "n_timesteps": 300,
+        "policy": "MlpPolicy",
+        "n_envs": 2,
+        "learning_starts": 100,
+        "batch_size": 16,
+        "policy_kwargs": "dict(net_arch=[8], share_actor=True, append_agent_id=False)",
+        "env_kwargs": {"observation": "neighbours", "base_policy": "encircle_soft", "observe_base": True},
+    }
+    (tmp_path / "run.yml").write_text(json.dumps({"PursuitEvasion-Encircle-C3-v0": entry}))
+    start_training(TrainOptions(config=tmp_path / "run.yml", run_dir=tmp_path / "run", eval_freq=0, verbose=0))
+    (tmp_path / "alone").mkdir()
+    alone_zip = tmp_path / "alone" / "model.zip"
+    alone_zip.write_bytes((tmp_path / "run" / "final_model.zip").read_bytes())
+    policy = load_pursuer_policy(alone_zip)
+    assert (policy.observation, policy.reward, policy.base_policy, policy.observe_base) == (
+        "neighbours",
+        "encircle",
+        "encircle_soft",
+        True,
+    )
+    expected = load_pursuer_policy(tmp_path / "run" / "final_model.zip")  # through config.yml: the same reading
+    assert (expected.base_policy, expected.observe_base) == ("encircle_soft", True)
+    config = make_config(3, max_steps=200)
+    a = run_episodes(policy, config, n_episodes=4, seed=5)
+    b = run_episodes(expected, config, n_episodes=4, seed=5)
+    assert np.array_equal(a.captured, b.captured) and np.array_equal(a.steps, b.steps)
+    assert MADDPG.load(alone_zip).pursuit_evasion_scenario["base_policy"] == "encircle_soft"
+
+    # a record that is not the scenario's four fields, or names a base that does not exist, is refused
+    for record, message in (
+        ({"base_policy": "encircle"}, "must map"),
+        ({**recorded_scenario(alone_zip)._asdict(), "base_policy": "spiral"}, "unknown base_policy 'spiral'"),
+    ):
+        with zipfile.ZipFile(alone_zip) as archive:
+            members = {name: archive.read(name) for name in archive.namelist()}
+        data = json.loads(members["data"])
+        data[SCENARIO_ATTRIBUTE] = record
+        members["data"] = json.dumps(data).encode()
+        bad = tmp_path / "alone" / "bad.zip"
+        with zipfile.ZipFile(bad, "w") as archive:
+            for name, raw in members.items():
+                archive.writestr(name, raw)
+        with pytest.raises(ConfigError, match=f"bad.zip.*{message}"):
+            load_pursuer_policy(bad)
 
 
 def test_the_training_evaluation_drives_a_residual_model_with_its_base(tmp_path):

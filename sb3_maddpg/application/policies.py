@@ -10,6 +10,7 @@ own pose and the evader's), so they also run on a plain ``PursuitEvasion-v0`` Ve
 from __future__ import annotations
 
 import pickle
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, NamedTuple, Protocol, runtime_checkable
 
@@ -33,7 +34,11 @@ from pursuit_evasion.scripted import (
 )
 from sb3_maddpg.application.config_checks import ConfigError
 from sb3_maddpg.application.run_config import RunConfig, load_yaml, validate_env_kwargs
-from sb3_maddpg.application.safe_loading import load_policy_without_unpickling, load_vecnormalize_without_unpickling
+from sb3_maddpg.application.safe_loading import (
+    load_policy_without_unpickling,
+    load_vecnormalize_without_unpickling,
+    read_model_data,
+)
 from sb3_maddpg.common.utils import resolve_device
 from sb3_maddpg.maddpg import load_policy
 
@@ -48,6 +53,10 @@ __all__ = [
     "run_config_path",
     "TrainedScenario",
     "trained_scenario",
+    "scenario_of_entry",
+    "SCENARIO_ATTRIBUTE",
+    "record_scenario",
+    "recorded_scenario",
     "training_env_base",
     "load_pursuer_policy",
     "resolve_model_path",
@@ -213,6 +222,12 @@ class ObservationNormalizer:
                 vec_normalize = pickle.load(file)  # noqa: S301  (asked for: the caller trusts the file)
         else:
             vec_normalize = load_vecnormalize_without_unpickling(path)
+        return cls.of(vec_normalize)
+
+    @classmethod
+    def of(cls, vec_normalize: Any) -> ObservationNormalizer | None:
+        """The statistics of a ``VecNormalize`` as they are now (a loaded one, or a training model's
+        ``get_vec_normalize_env()``); ``None`` for ``None`` or one that does not normalise observations."""
         if not getattr(vec_normalize, "norm_obs", False):
             return None
         rms = vec_normalize.obs_rms
@@ -306,6 +321,9 @@ class ModelPursuerPolicy:
         normalizer = ObservationNormalizer.load(stats, trust_model) if stats is not None else None
         config_path = run_config_path(path)
         trained = trained_scenario(config_path) if config_path is not None else None
+        trained_from_config = trained is not None
+        if trained is None:  # handed over without its run's config.yml: what the zip itself records, if anything
+            trained = recorded_scenario(path)
         observation, reward, base_policy, observe_base = trained or (None, None, None, False)
         try:
             return cls(
@@ -320,7 +338,8 @@ class ModelPursuerPolicy:
         except ValueError as exc:
             if observation is None:
                 raise
-            raise ValueError(f"{config_path} (the run of {path}): {exc}") from None
+            source = f"{config_path} (the run of {path})" if trained_from_config else str(path)
+            raise ValueError(f"{source}: {exc}") from None
 
     def act(
         self, observations: np.ndarray, pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig
@@ -432,11 +451,7 @@ def trained_scenario(config_path: str | Path) -> TrainedScenario | None:
     """The observation kind, the reward and the base policy of a residual policy that a run's ``config.yml``
     (:func:`run_config_path`) trained with: ``sb3-maddpg train`` writes it as ``{env id: {..., env_kwargs:
     {observation: ..., reward: ..., base_policy: ...}}}``, and ``trained_agents/`` ship it. Read with the run
-    configuration's own reader and checked by its ``env_kwargs`` validator
-    (:func:`~sb3_maddpg.application.run_config.validate_env_kwargs`); the id's registered kwargs come first (a
-    ``PursuitEvasion-Standard-*`` id trains the standard reward), then the entry's ``env_kwargs``; a missing reward
-    is the env's default (``"encircle"``), a missing observation the reward's own
-    (:func:`~pursuit_evasion.observations.check_observation`), a missing base policy ``None``.
+    configuration's own reader and checked by its ``env_kwargs`` validator (:func:`scenario_of_entry`).
 
     :return: ``None`` for a file that is not one entry of a pursuit-evasion id in plain YAML (e.g. rl_zoo3's own,
         which it writes as a ``!!python/object/apply:collections.OrderedDict`` under ``<run>/<env id>/``): the
@@ -450,13 +465,55 @@ def trained_scenario(config_path: str | Path) -> TrainedScenario | None:
     if len(data) != 1 or not is_pursuit_evasion_id(next(iter(data))):
         return None
     ((env_id, entry),) = data.items()
-    validate_env_kwargs(env_id, entry.get("env_kwargs"), str(config_path))
-    env_kwargs = RunConfig(env_id=env_id, hyperparams=entry, source=str(config_path)).env_kwargs
+    return scenario_of_entry(env_id, entry, str(config_path))
+
+
+def scenario_of_entry(env_id: str, entry: Mapping[str, Any], source: str) -> TrainedScenario:
+    """What a run's entry trains: the id's registered kwargs first (a ``PursuitEvasion-Standard-*`` id trains the
+    standard reward), then the entry's ``env_kwargs``, checked by the run configuration's ``env_kwargs`` validator
+    (:func:`~sb3_maddpg.application.run_config.validate_env_kwargs`); a missing reward is the env's default
+    (``"encircle"``), a missing observation the reward's own
+    (:func:`~pursuit_evasion.observations.check_observation`), a missing base policy ``None``.
+
+    :param source: the entry's file, named in errors.
+    :raises ConfigError: naming ``source``, for ``env_kwargs`` the validator refuses.
+    """
+    validate_env_kwargs(env_id, entry.get("env_kwargs"), source)
+    env_kwargs = RunConfig(env_id=env_id, hyperparams=dict(entry), source=source).env_kwargs
     reward = env_kwargs.get("reward", "encircle")
     observation = check_observation(env_kwargs.get("observation"), reward)
     return TrainedScenario(
         observation, reward, env_kwargs.get("base_policy"), bool(env_kwargs.get("observe_base", False))
     )
+
+
+#: The attribute of a model that ``sb3-maddpg train`` sets to its run's :class:`TrainedScenario` (as a dict): SB3
+#: saves an instance's attributes into the zip's JSON ``data`` and restores them on load, so a model handed over
+#: without its run's ``config.yml`` still says what it reads and, for a residual policy, what base it adds to.
+SCENARIO_ATTRIBUTE = "pursuit_evasion_scenario"
+
+
+def record_scenario(model: Any, scenario: TrainedScenario) -> None:
+    """Store ``scenario`` on ``model`` (:data:`SCENARIO_ATTRIBUTE`), to be saved with it."""
+    setattr(model, SCENARIO_ATTRIBUTE, scenario._asdict())
+
+
+def recorded_scenario(model_path: str | Path) -> TrainedScenario | None:
+    """The :class:`TrainedScenario` a model zip carries (:func:`record_scenario`), read from its JSON ``data``
+    without unpickling; ``None`` for a zip without one (older models, rl_zoo3's, a model built by hand).
+
+    :raises ConfigError: naming the zip, for a record that is not a mapping of the scenario's four fields, or one
+        whose values the run configuration's ``env_kwargs`` validator refuses.
+    """
+    record = read_model_data(model_path).get(SCENARIO_ATTRIBUTE)
+    if record is None:
+        return None
+    if not isinstance(record, dict) or set(record) != set(TrainedScenario._fields):
+        raise ConfigError(
+            f"{model_path}: its {SCENARIO_ATTRIBUTE!r} record must map {list(TrainedScenario._fields)}, got {record!r}"
+        )
+    env_kwargs = {key: value for key, value in record.items() if value is not None}
+    return scenario_of_entry("PursuitEvasion-v0", {"env_kwargs": env_kwargs}, str(model_path))
 
 
 def _find_vecnormalize(model_path: Path) -> Path | None:

@@ -56,6 +56,8 @@ from sb3_maddpg.application.policies import (
     ModelPursuerPolicy,
     ObservationNormalizer,
     ScriptedPursuerPolicy,
+    record_scenario,
+    scenario_of_entry,
     training_env_base,
 )
 from sb3_maddpg.application.run_config import (
@@ -500,11 +502,7 @@ def _callback_classes() -> tuple[type, type, type]:
                 self.evaluate()
 
         def evaluate(self) -> dict[int, ConditionResult]:
-            vec_normalize = self.model.get_vec_normalize_env()
-            normalizer = None
-            if vec_normalize is not None and vec_normalize.norm_obs:
-                rms = vec_normalize.obs_rms
-                normalizer = ObservationNormalizer(rms.mean, rms.var, vec_normalize.clip_obs, vec_normalize.epsilon)
+            normalizer = ObservationNormalizer.of(self.model.get_vec_normalize_env())
             self.last_eval_step = self.num_timesteps
             base_policy, observe_base = training_env_base(self.model)  # a residual policy runs on its base
             policy = ModelPursuerPolicy(
@@ -924,6 +922,8 @@ def _new_model(run_config: RunConfig, seed: int, device: str, verbose: int, run_
         **kwargs,
     )
     attach_warmup_policy(model, run_config)
+    # saved with every zip, so that a model handed over without config.yml still knows its observation and base
+    record_scenario(model, scenario_of_entry(run_config.env_id, run_config.hyperparams, run_config.source))
     return model
 
 
@@ -1108,6 +1108,7 @@ def resume_training(
         raise ConfigError(f"{run_dir}: no checkpoint loads: {'; '.join(failures)}")
     model.set_random_seed(session_seed)
     attach_warmup_policy(model, run_config)
+    record_scenario(model, scenario_of_entry(run_config.env_id, run_config.hyperparams, run_config.source))
     _mark_killed_session(run, checkpoint.steps)
     _restore_records(run_dir, checkpoint.steps)
     run["sessions"].append(

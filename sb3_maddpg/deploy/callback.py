@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EventCallback
 
-from sb3_maddpg.application.policies import ModelPursuerPolicy, training_env_base
+from sb3_maddpg.application.policies import ModelPursuerPolicy, ObservationNormalizer, training_env_base
 from sb3_maddpg.deploy.clock import MonotonicClock
 from sb3_maddpg.deploy.fleet_config import (
     FleetConfig,
@@ -87,11 +87,13 @@ class DeployCallback(BaseCallback):
         """The model being trained as a pursuer policy, reading ``observation`` when one is given (refused unless
         it has the model's observation size, so that an override cannot feed the actors another input), with the
         training env's base policy when the model is a residual policy (its actions added to a scripted policy's
-        turns, as in training)."""
+        turns, as in training), and the training env's observation statistics when it normalises them
+        (``VecNormalize``), as the periodic evaluation reads them."""
         base_policy, observe_base = training_env_base(self.model)
         return ModelPursuerPolicy(
             self.model.policy,
             name=name,
+            normalizer=ObservationNormalizer.of(self.model.get_vec_normalize_env()),
             observation=self.observation,
             base_policy=base_policy,
             observe_base=observe_base,

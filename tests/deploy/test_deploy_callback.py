@@ -149,3 +149,24 @@ def test_a_residual_models_robots_turn_with_its_base_policy(tmp_path):
             assert np.all(actions == 0.0)
         else:
             assert np.any(np.abs(actions) > 0.1)  # the encircler steers from the first tick
+
+
+def test_a_normalising_models_robots_read_the_training_statistics(tmp_path):
+    """A model trained behind ``VecNormalize`` gets its observations normalised with the training env's current
+    statistics before its actors see them, as the periodic evaluation does (raw ones would be read as outliers)."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+    env = VecNormalize(DummyVecEnv([lambda: gym.make("PursuitEvasion-v0", max_steps=50)]), norm_reward=False)
+    env.obs_rms.mean = np.full(env.obs_rms.mean.shape, 0.3)
+    env.obs_rms.var = np.full(env.obs_rms.var.shape, 0.04)
+    model = MADDPG("MlpPolicy", env, buffer_size=1000, learning_starts=40, batch_size=16, seed=0, policy_kwargs=SMALL)
+    model.set_logger(configure(str(tmp_path), ["csv"]))
+    callback = DeployCallback(max_steps=3, condition=1)
+    callback.init_callback(model)
+    log = callback.run_deploy()[0].log
+    obs = np.asarray(log["deploy_observations"][0])
+    normed = np.clip((obs - 0.3) / np.sqrt(0.04 + env.epsilon), -env.clip_obs, env.clip_obs).astype(np.float32)
+    expected = [model.policy.agent_action(i, normed[i])[0] for i in range(3)]
+    np.testing.assert_allclose(log["deploy_actions"][0], expected, rtol=1e-5)
+    raw = [model.policy.agent_action(i, obs[i].astype(np.float32))[0] for i in range(3)]
+    assert not np.allclose(raw, expected, rtol=1e-3)  # the statistics change what the actors do
