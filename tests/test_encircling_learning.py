@@ -33,13 +33,14 @@ def test_the_standard_observation_configuration_learns_to_capture_in_condition_3
 
 
 @pytest.mark.slow
-def test_the_shipped_encircling_configuration_learns_to_capture_in_condition_3(tmp_path):
-    """The shipped encircling agent's configuration (trained_agents/encircle-c3: one shared actor, N-independent,
+def test_the_from_scratch_encircling_configuration_learns_to_capture_in_condition_3(tmp_path):
+    """The from-scratch encircling agent's configuration (trained_agents/encircle-c3-scratch, shipped as encircle-c3
+    until session 17: one shared actor, N-independent,
     trained across conditions 3+1+1 against the voronoi+flee mixture), its full 300k env steps (72,500 updates;
     25-55 minutes): the best of its eight evaluations must capture in >= 50% of the episodes. Measured: every
     seed of this configuration (4) and of its 3+1+2 predecessor (6) reached 75-100% within 300k, seed 0 100% at
     262.5k (docs/experiments.md; the latest, seed 3 here, only at 300k); untrained policies capture in 0-6%.
     Session 9 ran it: passed in 54 minutes beside a training run, its eight evaluations 4 / 2 / 10 / 29 / 50 / 20
     / 100 / 87%, the study's seed 0 to the digit."""
-    rates = _eval_capture_rates(AGENTS / "encircle-c3" / "train_config.yml", tmp_path / "run", 300000)
+    rates = _eval_capture_rates(AGENTS / "encircle-c3-scratch" / "train_config.yml", tmp_path / "run", 300000)
     assert len(rates) == 8 and max(rates) >= 0.50, f"capture rates {rates} in 300k env steps"

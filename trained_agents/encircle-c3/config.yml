@@ -1,20 +1,23 @@
 PursuitEvasion-Encircle-C3-v0:
-  action_noise: ornstein-uhlenbeck
+  action_l2: 1.0
+  action_noise: pink
   batch_size: 256
   buffer_size: 300000
+  critic_burn_in: 5000
   critic_learning_rate: 0.0003
   env_kwargs:
+    base_policy: encircle_soft
     condition: 3+1+1
     evader: voronoi+flee
     evader_training_scale: 0.5
-    max_steps: 2500
+    max_steps: 1000
     observation: standard
   gamma: 0.99
   gradient_steps: 2
   learning_rate: 0.0001
   learning_starts: 10000
   n_envs: 8
-  n_timesteps: 300000
+  n_timesteps: 150000
   normalize: false
   policy: MlpPolicy
   policy_delay: 2
