@@ -8,14 +8,19 @@ import os
 # path. The shipped agents' tables, which tests/test_trained_agents.py replays episode for episode, were made with the
 # AVX2 kernels, so the tests use them on every machine (a target the CPU lacks is ignored). It must be set before
 # anything imports numpy: pytest loads this file before the test modules.
-AVX512_TARGETS = "X86_V4,AVX512_ICL,AVX512_SPR"
-os.environ.setdefault("NPY_DISABLE_CPU_FEATURES", AVX512_TARGETS)
+AVX512_TARGETS = "X86_V4,AVX512_ICL,AVX512_SPR"  # numpy 2.4's names (constraints.txt); elsewhere ignored
+if "NPY_DISABLE_CPU_FEATURES" not in os.environ and "NPY_ENABLE_CPU_FEATURES" not in os.environ:  # numpy refuses both
+    os.environ["NPY_DISABLE_CPU_FEATURES"] = AVX512_TARGETS
 
 import pytest  # noqa: E402
 import torch as th  # noqa: E402
-from numpy._core._multiarray_umath import __cpu_features__  # noqa: E402
 
-if os.environ["NPY_DISABLE_CPU_FEATURES"] == AVX512_TARGETS and __cpu_features__.get("X86_V4"):
+try:
+    from numpy._core._multiarray_umath import __cpu_features__  # noqa: E402
+except ImportError:  # numpy 1.x
+    __cpu_features__ = {}
+
+if os.environ.get("NPY_DISABLE_CPU_FEATURES") == AVX512_TARGETS and __cpu_features__.get("X86_V4"):
     raise RuntimeError("numpy was imported before tests/conftest.py could select its AVX2 kernels")
 
 

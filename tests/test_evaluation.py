@@ -288,6 +288,25 @@ def test_a_shared_actor_trained_on_the_standard_observation_drives_any_number_th
     assert load_pursuer_policy(tmp_path / "with_id.zip").observation == "standard"
 
 
+def test_a_normalising_shared_actor_drives_only_its_trained_number_of_pursuers(tmp_path):
+    """VecNormalize keeps statistics per trained pursuer (shape (3, obs_dim)): with another number of pursuers there
+    is no row to normalise a pursuer with, so such a model is refused for it, before anything moves, naming why; it
+    still drives 3."""
+    from sb3_maddpg import MADDPG
+    from sb3_maddpg.application.policies import ModelPursuerPolicy, ObservationNormalizer
+
+    env = PursuitEvasionVecEnv(n_envs=1, seed=0, observation="neighbours")
+    kwargs = {"net_arch": [8], "share_actor": True, "append_agent_id": False}
+    model = MADDPG("MlpPolicy", env, buffer_size=10, policy_kwargs=kwargs, seed=0)
+    normalizer = ObservationNormalizer(np.zeros((3, 12)), np.ones((3, 12)), 10.0, 1e-8)
+    policy = ModelPursuerPolicy(model.policy, normalizer=normalizer)
+    assert policy.drives_any_number
+    with pytest.raises(ValueError, match=r"VecNormalize statistics of shape \(3, 12\).*drives 3 pursuers, not 5"):
+        evaluate_policy_on_condition(policy, 3, n_episodes=1, max_steps=5, n_pursuers=5)
+    assert evaluate_policy_on_condition(policy, 3, n_episodes=1, max_steps=5).n_episodes == 1
+    assert evaluate_policy_on_condition(ModelPursuerPolicy(model.policy), 3, 1, max_steps=5, n_pursuers=5).n_episodes
+
+
 def test_a_subset_of_a_mixture_of_conditions_is_refused():
     """Arena b of a mixture runs condition b mod k: a subset would hand its arenas other conditions."""
     from pursuit_evasion.core import make_simulator

@@ -126,10 +126,8 @@ def test_a_residual_zip_handed_over_alone_is_driven_with_the_base_it_records(tmp
     """``sb3-maddpg train`` records the scenario on the model (``record_scenario``); SB3 saves it into the zip's
     JSON data, so the zip alone (no config.yml) is read with its observation, reward and base, checkpoints
     included, and ``MADDPG.load`` restores it; a garbled record is refused naming the zip."""
-    import zipfile
-
     from sb3_maddpg import MADDPG
-    from sb3_maddpg.application.policies import SCENARIO_ATTRIBUTE, recorded_scenario
+    from sb3_maddpg.application.policies import recorded_scenario
     from sb3_maddpg.application.training import TrainOptions, start_training
 
     entry = {
@@ -161,22 +159,40 @@ def test_a_residual_zip_handed_over_alone_is_driven_with_the_base_it_records(tmp
     assert np.array_equal(a.captured, b.captured) and np.array_equal(a.steps, b.steps)
     assert MADDPG.load(alone_zip).pursuit_evasion_scenario["base_policy"] == "encircle_soft"
 
-    # a record that is not the scenario's four fields, or names a base that does not exist, is refused
+    # a record that is not a JSON object, or names a base that does not exist, is refused (naming the zip) when no
+    # config.yml stands beside it; a missing key is the env's default and a key of a later version is ignored
+    good = recorded_scenario(alone_zip)._asdict()
+    bad = tmp_path / "alone" / "bad.zip"
     for record, message in (
-        ({"base_policy": "encircle"}, "must map"),
-        ({**recorded_scenario(alone_zip)._asdict(), "base_policy": "spiral"}, "unknown base_policy 'spiral'"),
+        (["encircle"], "must be a JSON object with keys .* got list"),
+        ({**good, "base_policy": "spiral"}, "unknown base_policy 'spiral'"),
     ):
-        with zipfile.ZipFile(alone_zip) as archive:
-            members = {name: archive.read(name) for name in archive.namelist()}
-        data = json.loads(members["data"])
-        data[SCENARIO_ATTRIBUTE] = record
-        members["data"] = json.dumps(data).encode()
-        bad = tmp_path / "alone" / "bad.zip"
-        with zipfile.ZipFile(bad, "w") as archive:
-            for name, raw in members.items():
-                archive.writestr(name, raw)
+        _rewrite_record(alone_zip, bad, record)
         with pytest.raises(ConfigError, match=f"bad.zip.*{message}"):
             load_pursuer_policy(bad)
+    _rewrite_record(alone_zip, bad, {"observation": "neighbours", "base_policy": "encircle", "added_later": 1})
+    assert recorded_scenario(bad) == ("neighbours", "encircle", "encircle", False)
+    # beside a config.yml that disagrees, config.yml wins with a warning
+    beside = tmp_path / "run" / "final_model.zip"
+    _rewrite_record(beside, beside, {**good, "base_policy": "encircle"})
+    with pytest.warns(UserWarning, match="records .*'base_policy': 'encircle'.* but .*config.yml beside it says"):
+        assert load_pursuer_policy(beside).base_policy == "encircle_soft"
+
+
+def _rewrite_record(source, target, record) -> None:
+    """A copy of the model zip ``source`` at ``target`` whose scenario record is ``record``."""
+    import zipfile
+
+    from sb3_maddpg.application.policies import SCENARIO_ATTRIBUTE
+
+    with zipfile.ZipFile(source) as archive:
+        members = {name: archive.read(name) for name in archive.namelist()}
+    data = json.loads(members["data"])
+    data[SCENARIO_ATTRIBUTE] = record
+    members["data"] = json.dumps(data).encode()
+    with zipfile.ZipFile(target, "w") as archive:
+        for name, raw in members.items():
+            archive.writestr(name, raw)
 
 
 def test_the_training_evaluation_drives_a_residual_model_with_its_base(tmp_path):

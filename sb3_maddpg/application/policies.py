@@ -10,6 +10,7 @@ own pose and the evader's), so they also run on a plain ``PursuitEvasion-v0`` Ve
 from __future__ import annotations
 
 import pickle
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, NamedTuple, Protocol, runtime_checkable
@@ -322,8 +323,21 @@ class ModelPursuerPolicy:
         config_path = run_config_path(path)
         trained = trained_scenario(config_path) if config_path is not None else None
         trained_from_config = trained is not None
+        try:
+            recorded = recorded_scenario(path)
+        except ConfigError as exc:
+            if not trained_from_config:
+                raise
+            warnings.warn(f"{exc}; reading it as {config_path} says", stacklevel=2)
+            recorded = None
         if trained is None:  # handed over without its run's config.yml: what the zip itself records, if anything
-            trained = recorded_scenario(path)
+            trained = recorded
+        elif recorded is not None and recorded != trained:
+            warnings.warn(
+                f"{path} records {recorded._asdict()} but {config_path} beside it says {trained._asdict()}; "
+                f"reading it as {config_path} says (is the zip in another run's folder?)",
+                stacklevel=2,
+            )
         observation, reward, base_policy, observe_base = trained or (None, None, None, False)
         try:
             return cls(
@@ -371,12 +385,22 @@ class ModelPursuerPolicy:
         return add_residual(base, actions)
 
     def check_pursuer_count(self, n_pursuers: int) -> None:
-        """Raise ``ValueError`` unless the model was trained with ``n_pursuers`` or :attr:`drives_any_number`."""
-        if n_pursuers != self.n_pursuers and not self.drives_any_number:
+        """Raise ``ValueError`` unless the model was trained with ``n_pursuers`` or :attr:`drives_any_number`, and,
+        for another number, unless it reads raw observations (``VecNormalize`` keeps statistics per trained pursuer,
+        which no other number of pursuers has)."""
+        if n_pursuers == self.n_pursuers:
+            return
+        if not self.drives_any_number:
             raise ValueError(
                 f"the model controls {self.n_pursuers} pursuers, the scenario has {n_pursuers} (only a shared "
                 "actor without agent index on an N-independent observation, one of "
                 f"{list(N_INDEPENDENT_OBSERVATIONS)}, drives another number)"
+            )
+        if self.normalizer is not None:
+            raise ValueError(
+                f"the model normalises its observations with VecNormalize statistics of shape "
+                f"{self.normalizer.mean.shape}, one row per trained pursuer: it drives {self.n_pursuers} pursuers, "
+                f"not {n_pursuers}"
             )
 
     @property
@@ -494,8 +518,16 @@ SCENARIO_ATTRIBUTE = "pursuit_evasion_scenario"
 
 
 def record_scenario(model: Any, scenario: TrainedScenario) -> None:
-    """Store ``scenario`` on ``model`` (:data:`SCENARIO_ATTRIBUTE`), to be saved with it."""
-    setattr(model, SCENARIO_ATTRIBUTE, scenario._asdict())
+    """Store ``scenario`` on ``model`` (:data:`SCENARIO_ATTRIBUTE`) as plain ``str`` / ``bool`` / ``None`` values,
+    which SB3 writes into the zip as JSON (anything else it would pickle)."""
+    observation, reward, base_policy, observe_base = scenario
+    record = {
+        "observation": str(observation),
+        "reward": str(reward),
+        "base_policy": None if base_policy is None else str(base_policy),
+        "observe_base": bool(observe_base),
+    }
+    setattr(model, SCENARIO_ATTRIBUTE, record)
 
 
 def recorded_scenario(model_path: str | Path) -> TrainedScenario | None:
@@ -508,11 +540,14 @@ def recorded_scenario(model_path: str | Path) -> TrainedScenario | None:
     record = read_model_data(model_path).get(SCENARIO_ATTRIBUTE)
     if record is None:
         return None
-    if not isinstance(record, dict) or set(record) != set(TrainedScenario._fields):
+    if not isinstance(record, dict) or ":serialized:" in record:
+        what = "a pickled object" if isinstance(record, dict) else type(record).__name__
         raise ConfigError(
-            f"{model_path}: its {SCENARIO_ATTRIBUTE!r} record must map {list(TrainedScenario._fields)}, got {record!r}"
+            f"{model_path}: its {SCENARIO_ATTRIBUTE!r} record must be a JSON object with keys "
+            f"{list(TrainedScenario._fields)}, got {what}"
         )
-    env_kwargs = {key: value for key, value in record.items() if value is not None}
+    # Keys a later version may add are left alone; a missing key is the env's default, as in config.yml.
+    env_kwargs = {key: record[key] for key in TrainedScenario._fields if record.get(key) is not None}
     return scenario_of_entry("PursuitEvasion-v0", {"env_kwargs": env_kwargs}, str(model_path))
 
 
