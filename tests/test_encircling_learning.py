@@ -13,11 +13,13 @@ from sb3_maddpg.cli import main
 AGENTS = Path(__file__).resolve().parents[1] / "trained_agents"
 
 
-def _eval_capture_rates(config: Path, run_dir: Path, n_timesteps: int) -> list[float]:
-    """Train ``config`` with seed 0 for ``n_timesteps`` env steps, evaluating every 37.5k steps on 100
+def _eval_capture_rates(
+    config: Path, run_dir: Path, n_timesteps: int, seed: int = 0, eval_freq: int = 37500
+) -> list[float]:
+    """Train ``config`` with ``seed`` for ``n_timesteps`` env steps, evaluating every ``eval_freq`` steps on 100
     condition-3 episodes (full-strength Voronoi evader, deterministic actions); the evaluations' capture rates."""
-    args = ["train", str(config), "--seed", "0", "--n-timesteps", str(n_timesteps), "--run-dir", str(run_dir)]
-    assert main([*args, "--eval-freq", "37500", "--eval-episodes", "100", "--no-progress-bar"]) == 0
+    args = ["train", str(config), "--seed", str(seed), "--n-timesteps", str(n_timesteps), "--run-dir", str(run_dir)]
+    assert main([*args, "--eval-freq", str(eval_freq), "--eval-episodes", "100", "--no-progress-bar"]) == 0
     with open(run_dir / "summary.csv", newline="") as file:
         return [float(row["eval_capture_rate"]) for row in csv.DictReader(file) if row["eval_capture_rate"]]
 
@@ -44,3 +46,19 @@ def test_the_from_scratch_encircling_configuration_learns_to_capture_in_conditio
     / 100 / 87%, the study's seed 0 to the digit."""
     rates = _eval_capture_rates(AGENTS / "encircle-c3-scratch" / "train_config.yml", tmp_path / "run", 300000)
     assert len(rates) == 8 and max(rates) >= 0.50, f"capture rates {rates} in 300k env steps"
+
+
+@pytest.mark.slow
+def test_the_shipped_residual_configuration_learns_from_its_initial_weights(tmp_path):
+    """The shipped encircling agent's configuration (trained_agents/encircle-c3: a residual on the scripted
+    encircle_soft, the critics' burn-in to env step 30k, action_l2: 1), seed 1, 40k env steps (7,500 gradient steps;
+    3-5 minutes), evaluated every 5k: the evaluations before any actor update are the initial weights' (the soft base
+    plus a random residual, 88% of the 100 episodes in the study's run, all six identical), and the learning after
+    the burn-in must lift condition 3 above them, to >= 97% (the study's seeds 0-5: 99-100% at the first evaluation
+    after the burn-in). A broken burn-in (the residual moving before its critic knows the base), penalty or base
+    loses it: without the burn-in the soft residual fell to 3% within 625 updates (session 16)."""
+    rates = _eval_capture_rates(AGENTS / "encircle-c3" / "train_config.yml", tmp_path / "run", 40000, 1, 5000)
+    assert len(rates) == 8, rates
+    before, after = rates[:6], rates[6:]
+    assert len(set(before)) == 1 and before[0] < 0.97, f"initial weights: {rates}"
+    assert max(after) >= 0.97 and max(after) > before[0], f"capture rates {rates} in 40k env steps"
