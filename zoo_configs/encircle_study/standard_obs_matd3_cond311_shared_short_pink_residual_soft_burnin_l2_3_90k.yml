@@ -1,11 +1,11 @@
 # Encircling study (docs/experiments.md), run "standard_obs-matd3-cond311-shared-short-pink-residual-soft-burnin-l2-3-90k":
 # standard_obs_matd3_cond311_shared_short_pink_residual_soft_burnin_l2_1_150k.yml (the shipped encircle-c3's
 # configuration) with one change, a three times stronger penalty on the residual (action_l2: 3.0), run to 90k as
-# that configuration's seeds 2-5 were. Why: its six seeds' best models all meet item 3, but each run drifts after its
-# first 5-30k env steps of actor updates (condition 3's time grows from 20-30 s to 50-97 s, its rate falls to
-# 53-85% in seeds 0 and 2), so the shipped model is an early one kept by the periodic evaluation. Does a stronger
-# pull toward the base stop the drift, and does it keep the fall in wall captures (21 -> 7-9%) that the residual
-# learns?
+# that configuration's seeds 2-5 were. Why: its six seeds' best models all meet item 3, but five of its six runs drift
+# after their first 5-30k env steps of actor updates (condition 3's time grows to 46-97 s, its rate dips to 35-60% at
+# some evaluation in seeds 0, 2, 3 and 5), so the shipped model is an early one kept by the periodic evaluation. Does
+# a stronger pull toward the base stop the drift, and does it keep the fall in wall captures (22 -> 7-9% in seeds 1
+# and 4) that the residual learns?
 #
 #   sb3-maddpg train zoo_configs/encircle_study/standard_obs_matd3_cond311_shared_short_pink_residual_soft_burnin_l2_3_90k.yml --seed 0 --eval-freq 5000 --eval-episodes 100 --eval-condition 3 1 2
 PursuitEvasion-Encircle-C3-v0:
