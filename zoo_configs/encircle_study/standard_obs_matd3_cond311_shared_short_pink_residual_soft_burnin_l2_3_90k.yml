@@ -2,7 +2,7 @@
 # standard_obs_matd3_cond311_shared_short_pink_residual_soft_burnin_l2_1_150k.yml (the shipped encircle-c3's
 # configuration) with one change, a three times stronger penalty on the residual (action_l2: 3.0), run to 90k as
 # that configuration's seeds 2-5 were. Why: its six seeds' best models all meet item 3, but five of its six runs drift
-# after their first 5-30k env steps of actor updates (condition 3's time grows to 46-97 s, its rate dips to 35-60% at
+# after their first 5-30k env steps of actor updates (condition 3's time grows to 57-97 s, its rate dips to 35-60% at
 # some evaluation in seeds 0, 2, 3 and 5), so the shipped model is an early one kept by the periodic evaluation. Does
 # a stronger pull toward the base stop the drift, and does it keep the fall in wall captures (22 -> 7-9% in seeds 1
 # and 4) that the residual learns?
