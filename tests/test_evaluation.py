@@ -307,6 +307,38 @@ def test_a_normalising_shared_actor_drives_only_its_trained_number_of_pursuers(t
     assert evaluate_policy_on_condition(ModelPursuerPolicy(model.policy), 3, 1, max_steps=5, n_pursuers=5).n_episodes
 
 
+def test_a_normalising_zip_handed_over_without_its_statistics_warns(tmp_path):
+    """``sb3-maddpg train`` records in the zip that its env normalised the observations: handed over without a
+    vecnormalize.pkl the zip loads with a warning that its actors read raw observations (before, nothing told); a
+    run that does not normalise records so and loads silently."""
+    import json
+    import warnings
+
+    from sb3_maddpg.application.training import TrainOptions, start_training
+
+    entry = {
+        "n_timesteps": 200,
+        "policy": "MlpPolicy",
+        "n_envs": 2,
+        "learning_starts": 100,
+        "batch_size": 16,
+        "policy_kwargs": "dict(net_arch=[8])",
+        "normalize": "dict(norm_obs=True, norm_reward=False)",
+    }
+    (tmp_path / "run.yml").write_text(json.dumps({"PursuitEvasion-Encircle-C1-v0": entry}))
+    start_training(TrainOptions(config=tmp_path / "run.yml", run_dir=tmp_path / "run", eval_freq=0, verbose=0))
+    (tmp_path / "alone").mkdir()
+    (tmp_path / "alone" / "model.zip").write_bytes((tmp_path / "run" / "final_model.zip").read_bytes())
+    with pytest.warns(UserWarning, match=r"model\.zip was trained on normalised observations .* no vecnormalize\.pkl"):
+        assert load_pursuer_policy(tmp_path / "alone" / "model.zip").normalizer is None
+    entry["normalize"] = False
+    (tmp_path / "plain.yml").write_text(json.dumps({"PursuitEvasion-Encircle-C1-v0": entry}))
+    start_training(TrainOptions(config=tmp_path / "plain.yml", run_dir=tmp_path / "plain", eval_freq=0, verbose=0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert load_pursuer_policy(tmp_path / "plain" / "final_model.zip").normalizer is None
+
+
 def test_a_subset_of_a_mixture_of_conditions_is_refused():
     """Arena b of a mixture runs condition b mod k: a subset would hand its arenas other conditions."""
     from pursuit_evasion.core import make_simulator

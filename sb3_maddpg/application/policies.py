@@ -320,6 +320,13 @@ class ModelPursuerPolicy:
         policy = load_policy(path, device=device) if trust_model else load_policy_without_unpickling(path, device)
         stats = _find_vecnormalize(path)
         normalizer = ObservationNormalizer.load(stats, trust_model) if stats is not None else None
+        record = read_model_data(path).get(SCENARIO_ATTRIBUTE)
+        if stats is None and isinstance(record, dict) and record.get("normalizes_observations") is True:
+            warnings.warn(
+                f"{path} was trained on normalised observations (VecNormalize) and no vecnormalize.pkl lies beside "
+                "it: its actors read raw observations; put the run's vecnormalize.pkl next to the zip",
+                stacklevel=2,
+            )
         config_path = run_config_path(path)
         trained = trained_scenario(config_path) if config_path is not None else None
         trained_from_config = trained is not None
@@ -517,15 +524,17 @@ def scenario_of_entry(env_id: str, entry: Mapping[str, Any], source: str) -> Tra
 SCENARIO_ATTRIBUTE = "pursuit_evasion_scenario"
 
 
-def record_scenario(model: Any, scenario: TrainedScenario) -> None:
+def record_scenario(model: Any, scenario: TrainedScenario, normalizes_observations: bool = False) -> None:
     """Store ``scenario`` on ``model`` (:data:`SCENARIO_ATTRIBUTE`) as plain ``str`` / ``bool`` / ``None`` values,
-    which SB3 writes into the zip as JSON (anything else it would pickle)."""
+    which SB3 writes into the zip as JSON (anything else it would pickle), with whether its training env normalises
+    the observations (``VecNormalize``): loading such a zip without its ``vecnormalize.pkl`` then warns."""
     observation, reward, base_policy, observe_base = scenario
     record = {
         "observation": str(observation),
         "reward": str(reward),
         "base_policy": None if base_policy is None else str(base_policy),
         "observe_base": bool(observe_base),
+        "normalizes_observations": bool(normalizes_observations),
     }
     setattr(model, SCENARIO_ATTRIBUTE, record)
 

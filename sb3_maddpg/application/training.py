@@ -923,7 +923,11 @@ def _new_model(run_config: RunConfig, seed: int, device: str, verbose: int, run_
     )
     attach_warmup_policy(model, run_config)
     # saved with every zip, so that a model handed over without config.yml still knows its observation and base
-    record_scenario(model, scenario_of_entry(run_config.env_id, run_config.hyperparams, run_config.source))
+    record_scenario(
+        model,
+        scenario_of_entry(run_config.env_id, run_config.hyperparams, run_config.source),
+        normalizes_observations=ObservationNormalizer.of(model.get_vec_normalize_env()) is not None,
+    )
     return model
 
 
@@ -1108,7 +1112,11 @@ def resume_training(
         raise ConfigError(f"{run_dir}: no checkpoint loads: {'; '.join(failures)}")
     model.set_random_seed(session_seed)
     attach_warmup_policy(model, run_config)
-    record_scenario(model, scenario_of_entry(run_config.env_id, run_config.hyperparams, run_config.source))
+    record_scenario(
+        model,
+        scenario_of_entry(run_config.env_id, run_config.hyperparams, run_config.source),
+        normalizes_observations=ObservationNormalizer.of(model.get_vec_normalize_env()) is not None,
+    )
     _mark_killed_session(run, checkpoint.steps)
     _restore_records(run_dir, checkpoint.steps)
     run["sessions"].append(
