@@ -327,6 +327,22 @@ def test_a_normalising_zip_handed_over_without_its_statistics_warns(tmp_path):
     }
     (tmp_path / "run.yml").write_text(json.dumps({"PursuitEvasion-Encircle-C1-v0": entry}))
     start_training(TrainOptions(config=tmp_path / "run.yml", run_dir=tmp_path / "run", eval_freq=0, verbose=0))
+    from sb3_maddpg.application.policies import ObservationNormalizer
+
+    run = tmp_path / "run"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        # each of a run's models with its own statistics, read without unpickling (the used spaces' generators
+        # pickle a SeedSequence): final_model.zip with vecnormalize_final.pkl, a checkpoint with
+        # vecnormalize_<k>_steps.pkl (before, neither was found, and a vecnormalize.pkl was refused as untrusted)
+        final = load_pursuer_policy(run / "final_model.zip")
+        checkpoint = load_pursuer_policy(run / "checkpoints" / "model_200_steps.zip")
+    np.testing.assert_array_equal(
+        final.normalizer.mean, ObservationNormalizer.load(run / "vecnormalize_final.pkl").mean
+    )
+    own = ObservationNormalizer.load(run / "checkpoints" / "vecnormalize_200_steps.pkl")
+    np.testing.assert_array_equal(checkpoint.normalizer.mean, own.mean)
+    assert not np.array_equal(final.normalizer.mean, np.zeros_like(final.normalizer.mean))
     (tmp_path / "alone").mkdir()
     (tmp_path / "alone" / "model.zip").write_bytes((tmp_path / "run" / "final_model.zip").read_bytes())
     with pytest.warns(UserWarning, match=r"model\.zip was trained on normalised observations .* no vecnormalize\.pkl"):

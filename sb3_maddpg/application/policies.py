@@ -561,6 +561,19 @@ def recorded_scenario(model_path: str | Path) -> TrainedScenario | None:
 
 
 def _find_vecnormalize(model_path: Path) -> Path | None:
+    """The ``VecNormalize`` statistics of a model: its own file in a run directory (``sb3-maddpg train`` saves
+    ``final_model.zip`` with ``vecnormalize_final.pkl``, ``checkpoints/model_<k>_steps.zip`` with
+    ``vecnormalize_<k>_steps.pkl`` and ``checkpoints/best_model_<k>_steps.zip`` with
+    ``best_vecnormalize_<k>_steps.pkl``), else ``vecnormalize.pkl`` beside it (``best_model.zip``,
+    ``trained_agents/``), else rl-zoo's ``<run>/<env id>/vecnormalize.pkl``."""
+    stem = model_path.stem
+    own = "vecnormalize_final.pkl" if stem == "final_model" else None
+    if stem.startswith("best_model_") and stem.endswith("_steps"):
+        own = f"best_vecnormalize_{stem[len('best_model_') :]}.pkl"
+    elif stem.startswith("model_") and stem.endswith("_steps"):
+        own = f"vecnormalize_{stem[len('model_') :]}.pkl"
+    if own is not None and (model_path.parent / own).is_file():
+        return model_path.parent / own
     here = model_path.parent / "vecnormalize.pkl"
     if here.is_file():
         return here

@@ -70,6 +70,9 @@ VECNORMALIZE_GLOBALS: frozenset[tuple[str, str]] = frozenset(
         ("numpy.random._pickle", "__randomstate_ctor"),
         ("numpy.random._pcg64", "PCG64"),
         ("numpy.random._generator", "Generator"),
+        # a used space's generator pickles its SeedSequence (numpy 2): data only, rebuilt by Cython's own unpickler
+        ("numpy.random.bit_generator", "SeedSequence"),
+        ("numpy.random.bit_generator", "__pyx_unpickle_SeedSequence"),
     }
 )
 _POLICY_MODULE_PREFIX = "sb3_maddpg."
