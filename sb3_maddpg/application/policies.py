@@ -320,7 +320,7 @@ class ModelPursuerPolicy:
         policy = load_policy(path, device=device) if trust_model else load_policy_without_unpickling(path, device)
         stats = _find_vecnormalize(path)
         normalizer = ObservationNormalizer.load(stats, trust_model) if stats is not None else None
-        record = read_model_data(path).get(SCENARIO_ATTRIBUTE)
+        record = read_model_data(path).get(SCENARIO_ATTRIBUTE)  # read once: the statistics' flag and the scenario
         if stats is None and isinstance(record, dict) and record.get("normalizes_observations") is True:
             warnings.warn(
                 f"{path} was trained on normalised observations (VecNormalize) and no vecnormalize.pkl lies beside "
@@ -331,7 +331,7 @@ class ModelPursuerPolicy:
         trained = trained_scenario(config_path) if config_path is not None else None
         trained_from_config = trained is not None
         try:
-            recorded = recorded_scenario(path)
+            recorded = _scenario_of_record(record, path)
         except ConfigError as exc:
             if not trained_from_config:
                 raise
@@ -541,12 +541,17 @@ def record_scenario(model: Any, scenario: TrainedScenario, normalizes_observatio
 
 def recorded_scenario(model_path: str | Path) -> TrainedScenario | None:
     """The :class:`TrainedScenario` a model zip carries (:func:`record_scenario`), read from its JSON ``data``
-    without unpickling; ``None`` for a zip without one (older models, rl_zoo3's, a model built by hand).
+    without unpickling; ``None`` for a zip without one (older models, rl_zoo3's, a model built by hand). A key the
+    record lacks is the env's default (as in ``config.yml``); a key it does not know (a later version's) is ignored.
 
-    :raises ConfigError: naming the zip, for a record that is not a mapping of the scenario's four fields, or one
-        whose values the run configuration's ``env_kwargs`` validator refuses.
+    :raises ConfigError: naming the zip, for a record that is not a JSON object, or one whose values the run
+        configuration's ``env_kwargs`` validator refuses.
     """
-    record = read_model_data(model_path).get(SCENARIO_ATTRIBUTE)
+    return _scenario_of_record(read_model_data(model_path).get(SCENARIO_ATTRIBUTE), model_path)
+
+
+def _scenario_of_record(record: Any, model_path: str | Path) -> TrainedScenario | None:
+    """:func:`recorded_scenario` of a record already read from the zip."""
     if record is None:
         return None
     if not isinstance(record, dict) or ":serialized:" in record:
@@ -555,7 +560,6 @@ def recorded_scenario(model_path: str | Path) -> TrainedScenario | None:
             f"{model_path}: its {SCENARIO_ATTRIBUTE!r} record must be a JSON object with keys "
             f"{list(TrainedScenario._fields)}, got {what}"
         )
-    # Keys a later version may add are left alone; a missing key is the env's default, as in config.yml.
     env_kwargs = {key: record[key] for key in TrainedScenario._fields if record.get(key) is not None}
     return scenario_of_entry("PursuitEvasion-v0", {"env_kwargs": env_kwargs}, str(model_path))
 

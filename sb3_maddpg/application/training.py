@@ -903,6 +903,14 @@ def _learn(
     return TrainResult(run_dir, checkpoint.steps, interrupted, final, eval_cb.best if eval_cb else best)
 
 
+def _record_scenario(model: Any, run_config: RunConfig) -> None:
+    """Record the run's scenario on the model (:func:`~sb3_maddpg.application.policies.record_scenario`), saved with
+    every zip, so that a model handed over without config.yml still knows its observation, base and normalisation."""
+    scenario = scenario_of_entry(run_config.env_id, run_config.hyperparams, run_config.source)
+    normalizes = ObservationNormalizer.of(model.get_vec_normalize_env()) is not None
+    record_scenario(model, scenario, normalizes_observations=normalizes)
+
+
 def _new_model(run_config: RunConfig, seed: int, device: str, verbose: int, run_dir: Path) -> Any:
     """A fresh MADDPG for the entry, seeded, with its training env and warm-up policy (creates no files)."""
     import torch as th
@@ -922,12 +930,7 @@ def _new_model(run_config: RunConfig, seed: int, device: str, verbose: int, run_
         **kwargs,
     )
     attach_warmup_policy(model, run_config)
-    # saved with every zip, so that a model handed over without config.yml still knows its observation and base
-    record_scenario(
-        model,
-        scenario_of_entry(run_config.env_id, run_config.hyperparams, run_config.source),
-        normalizes_observations=ObservationNormalizer.of(model.get_vec_normalize_env()) is not None,
-    )
+    _record_scenario(model, run_config)
     return model
 
 
@@ -1112,11 +1115,7 @@ def resume_training(
         raise ConfigError(f"{run_dir}: no checkpoint loads: {'; '.join(failures)}")
     model.set_random_seed(session_seed)
     attach_warmup_policy(model, run_config)
-    record_scenario(
-        model,
-        scenario_of_entry(run_config.env_id, run_config.hyperparams, run_config.source),
-        normalizes_observations=ObservationNormalizer.of(model.get_vec_normalize_env()) is not None,
-    )
+    _record_scenario(model, run_config)
     _mark_killed_session(run, checkpoint.steps)
     _restore_records(run_dir, checkpoint.steps)
     run["sessions"].append(
