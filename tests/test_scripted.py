@@ -1,5 +1,6 @@
-"""The scripted pursuer policies: the steering law, the soft encircler, and that the soft encircler does what its
-docstring says (captures where the deadbeat encircler does not)."""
+"""The scripted pursuer policies: the steering law, the soft encircler, the wall encircler's open arc, and that each
+encircler does what its docstring says (the soft one captures where the deadbeat one does not; the wall one where
+the soft one stands off at the wall)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,15 @@ import numpy as np
 import pytest
 
 from pursuit_evasion import make_config
-from pursuit_evasion.scripted import SOFT_FULL_TURN_ERROR, encircle, encircle_soft, make_scripted_policy, steer
+from pursuit_evasion.scripted import (
+    SOFT_FULL_TURN_ERROR,
+    encircle,
+    encircle_soft,
+    encircle_wall,
+    make_scripted_policy,
+    open_arc_slots,
+    steer,
+)
 from sb3_maddpg.application.evaluation import run_episodes
 from sb3_maddpg.application.policies import ScriptedPursuerPolicy
 
@@ -47,3 +56,37 @@ def test_the_soft_encircler_captures_in_condition_3_where_the_deadbeat_one_misse
     deadbeat = run_episodes(ScriptedPursuerPolicy("encircle"), config, n_episodes=24, seed=0)
     assert soft.captured.mean() >= 0.95
     assert deadbeat.captured.mean() <= 0.75
+
+
+def test_the_open_arc_spreads_the_slots_over_the_part_of_the_ring_inside_the_arena():
+    # evader 10 m from a 60 m reach on the +x axis, ring of 20 m: the ring leaves the disc where
+    # cos(beta) = (60^2 - 50^2 - 20^2) / (2 * 50 * 20) = 0.35, so the open arc is 2 pi - 2 arccos(0.35)
+    evader = np.array([[50.0, 0.0, 0.0]])
+    beta = np.arccos(0.35)
+    angle = np.array([[0.5, 2.0, -2.0]])  # bearings from the evader: ranks 0, 1, 2 counted from the wall (+x)
+    slots = open_arc_slots(angle, np.zeros((1, 3)), evader, np.array([20.0]), 60.0)
+    spacing = (2 * np.pi - 2 * beta) / 3
+    np.testing.assert_allclose(slots, [[beta + spacing / 2, beta + 1.5 * spacing, beta + 2.5 * spacing]])
+    ring = evader[:, None, :2] + 20.0 * np.stack([np.cos(slots), np.sin(slots)], axis=-1)
+    assert np.all(np.linalg.norm(ring, axis=-1) < 60.0)  # every slot reachable
+    # a ring inside the arena keeps its slots
+    kept = np.array([[0.1, 0.2, 0.3]])
+    assert np.array_equal(open_arc_slots(angle, kept, evader, np.array([5.0]), 60.0), kept)
+
+
+def test_the_wall_encircler_is_the_soft_one_away_from_the_wall():
+    rng = np.random.default_rng(1)
+    pursuers = np.concatenate([rng.uniform(-10, 10, (64, 3, 2)), rng.uniform(-3, 3, (64, 3, 1))], axis=2)
+    evader = np.concatenate([rng.uniform(-10, 10, (64, 2)), rng.uniform(-3, 3, (64, 1))], axis=1)
+    config = make_config(3)  # 19.1 m at most from the evader: every ring inside 67.5 m
+    assert np.array_equal(encircle_wall(pursuers, evader, config), encircle_soft(pursuers, evader, config))
+    assert make_scripted_policy("encircle_wall") is encircle_wall
+
+
+def test_the_wall_encircler_captures_the_flee_evader_where_the_soft_one_stands_off():
+    """docs/experiments.md, session 18: 100% against 85% over 100 of the protocol's starts; 40 starts here."""
+    config = make_config(3)
+    wall = run_episodes(ScriptedPursuerPolicy("encircle_wall"), config, evader="flee", n_episodes=40, seed=0)
+    soft = run_episodes(ScriptedPursuerPolicy("encircle_soft"), config, evader="flee", n_episodes=40, seed=0)
+    assert wall.captured.mean() >= 0.95
+    assert soft.captured.mean() <= 0.9

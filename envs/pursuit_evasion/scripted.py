@@ -19,7 +19,9 @@ __all__ = [
     "check_base_policy",
     "encircle",
     "encircle_soft",
+    "encircle_wall",
     "make_scripted_policy",
+    "open_arc_slots",
     "pure_pursuit",
     "residual_turns",
     "steer",
@@ -64,6 +66,7 @@ def encircle(
     config: ArenaConfig,
     wide_radius: float | None = None,
     full_turn_error: float | None = None,
+    open_arc: bool = False,
 ) -> np.ndarray:
     """Geometric encircling: pursuers hold evenly spaced slots on a circle around the evader that shrinks as
     their spread around it becomes even, then close in.
@@ -76,6 +79,11 @@ def encircle(
     :param wide_radius: radius of the ring while the spread is uneven (m).
     :param full_turn_error: heading error (rad) at which a pursuer turns fully toward its slot (:func:`steer`);
         default: one step's full turn (deadbeat steering).
+    :param open_arc: where the ring crosses the wall, spread the slots over the arc of the ring inside the arena
+        instead of the whole ring (:func:`open_arc_slots`). Without it, a slot beyond the wall is a point no
+        pursuer reaches, so near the wall the spread never becomes even and the ring never tightens: against an
+        evader that runs to the wall (``flee``) or with four pursuers, the episodes that time out are pursuers
+        trailing the evader along the wall, bunched on its inner side.
     """
     n_pursuers = pursuer_poses.shape[1]
     rel = pursuer_poses[..., :2] - evader_pose[:, None, :2]
@@ -93,8 +101,37 @@ def encircle(
         wide_radius = 6.0 * config.evader_speed / max(config.evader_max_turn_rate, 1e-9)
     tight = 0.5 * config.capture_distance
     radius = tight + (wide_radius - tight) * unevenness
+    if open_arc:
+        slot = open_arc_slots(angle, slot, evader_pose, radius, config.arena_radius - config.agent_radius)
     target = evader_pose[:, None, :2] + radius[:, None, None] * np.stack([np.cos(slot), np.sin(slot)], axis=-1)
     return steer(pursuer_poses, target, config.pursuer_max_turn_rate, config.dt, full_turn_error)
+
+
+def open_arc_slots(
+    angle: np.ndarray, slot: np.ndarray, evader_pose: np.ndarray, radius: np.ndarray, reach: float
+) -> np.ndarray:
+    """Slot angles ``[B, N]`` on the part of the ring that lies inside the arena.
+
+    The ring (centre the evader, ``radius`` ``[B]``) leaves the disc of radius ``reach`` (the arena radius less a
+    body radius: slots where a pursuer's body stays inside the wall) over the directions within ``beta`` of the
+    evader's outward direction ``phi``, where ``cos(beta) = (reach^2 - |e|^2 - radius^2) / (2 |e| radius)``. Where
+    ``beta > 0`` the ``N`` slots are spread evenly over the open arc ``[phi + beta, phi + 2 pi - beta]``, half a
+    spacing from each end, in the pursuers' angular order counted from the wall (so no pursuer is sent across the
+    wall's side); elsewhere ``slot`` is kept.
+
+    :param angle: ``[B, N]`` the pursuers' bearings from the evader.
+    :param slot: ``[B, N]`` the slots of the whole ring.
+    """
+    n_pursuers = angle.shape[1]
+    distance = np.linalg.norm(evader_pose[:, :2], axis=1)
+    outward = np.arctan2(evader_pose[:, 1], evader_pose[:, 0])
+    cos_beta = (reach**2 - distance**2 - radius**2) / np.maximum(2.0 * distance * radius, 1e-9)
+    beta = np.arccos(np.clip(cos_beta, -1.0, 1.0))
+    from_wall = np.mod(angle - outward[:, None], 2.0 * np.pi)
+    rank = np.argsort(np.argsort(from_wall, axis=1), axis=1)
+    open_arc = 2.0 * np.pi - 2.0 * beta
+    on_arc = outward[:, None] + beta[:, None] + open_arc[:, None] * (rank + 0.5) / n_pursuers
+    return np.where((beta > 0.0)[:, None], on_arc, slot)
 
 
 def encircle_soft(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
@@ -105,11 +142,20 @@ def encircle_soft(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: Ar
     return encircle(pursuer_poses, evader_pose, config, full_turn_error=SOFT_FULL_TURN_ERROR)
 
 
+def encircle_wall(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
+    """:func:`encircle_soft` with the slots on the ring's open arc where the ring crosses the wall
+    (``open_arc=True``): against ``flee`` and with four pursuers, where :func:`encircle_soft`'s slots beyond the
+    wall leave its pursuers trailing the evader along the wall, it keeps capturing (docs/experiments.md,
+    session 18)."""
+    return encircle(pursuer_poses, evader_pose, config, full_turn_error=SOFT_FULL_TURN_ERROR, open_arc=True)
+
+
 #: Scripted pursuer policies selectable by name.
 SCRIPTED_POLICIES: dict[str, PursuerPolicyFn] = {
     "pure_pursuit": pure_pursuit,
     "encircle": encircle,
     "encircle_soft": encircle_soft,
+    "encircle_wall": encircle_wall,
 }
 
 
