@@ -51,12 +51,14 @@ def test_the_from_scratch_encircling_configuration_learns_to_capture_in_conditio
 @pytest.mark.slow
 def test_the_shipped_residual_configuration_learns_from_its_initial_weights(tmp_path):
     """The shipped encircling agent's configuration (trained_agents/encircle-c3: a residual on the scripted
-    encircle_soft, the critics' burn-in to env step 30k, action_l2: 1), seed 1, 40k env steps (7,500 gradient steps;
-    3-5 minutes), evaluated every 5k: the evaluations before any actor update are the initial weights' (the soft base
-    plus a random residual, 88% of the 100 episodes in the study's run, all six identical), and the learning after
-    the burn-in must lift condition 3 above them, to >= 97% (the study's seeds 0-5: 99-100% at the first evaluation
-    after the burn-in). A broken burn-in (the residual moving before its critic knows the base), penalty or base
-    loses it: without the burn-in the soft residual fell to 3% within 625 updates (session 16)."""
+    encircle_wall, the critics' burn-in to env step 30k, action_l2: 1), seed 1, 40k env steps (7,500 gradient
+    steps; 3-5 minutes), evaluated every 5k: the evaluations before any actor update are the initial weights' (the
+    base plus a random residual, 88% of the 100 episodes in the study's run, all six identical), and the learning
+    after the burn-in must lift condition 3 above them, to >= 97% (the study's seed 1: 94% at 35k, 100% at 40k;
+    seeds 3 and 4 also reach 97-100% by 40k, seeds 0, 2 and 5 only later). A broken burn-in (the residual moving
+    before its critic knows the base), penalty or base loses it: without the burn-in the soft residual fell to 3%
+    within 625 updates (session 16). (Session 17's shipped configuration, on encircle_soft, is
+    trained_agents/encircle-c3-soft's; its seed 1 passed this test in 3 min 16 s.)"""
     rates = _eval_capture_rates(AGENTS / "encircle-c3" / "train_config.yml", tmp_path / "run", 40000, 1, 5000)
     assert len(rates) == 8, rates
     before, after = rates[:6], rates[6:]

@@ -6,7 +6,7 @@ PursuitEvasion-Encircle-C3-v0:
   critic_burn_in: 5000
   critic_learning_rate: 0.0003
   env_kwargs:
-    base_policy: encircle_soft
+    base_policy: encircle_wall
     condition: 3+1+1
     evader: voronoi+flee
     evader_training_scale: 0.5
@@ -17,7 +17,7 @@ PursuitEvasion-Encircle-C3-v0:
   learning_rate: 0.0001
   learning_starts: 10000
   n_envs: 8
-  n_timesteps: 150000
+  n_timesteps: 90000
   normalize: false
   policy: MlpPolicy
   policy_delay: 2

@@ -1,15 +1,14 @@
-# Encircling study (docs/experiments.md), run "standard_obs-matd3-cond311-shared-short-pink-residual-soft-burnin-l2-1-150k":
-# standard_obs_matd3_cond311_shared_short_pink_residual_soft_l2_1_75k.yml with one change, the critics learn alone for
-# their first 5,000 gradient steps (critic_burn_in: 5000), run to 150k env steps. Equivalently
-# standard_obs_matd3_cond311_shared_short_pink_residual_burnin_l2_1_75k.yml (burn-in + action_l2: 1, six of six seeds
-# learn and hold on the deadbeat encircler) with base_policy: encircle_soft. Why: on the soft base action_l2: 1 alone
-# drifts slowly worse from the base's 100% in C3 (18.8 -> 69.3 s by 62.5k in seed 0); the burn-in is what made the
-# deadbeat residual's first actor updates follow a critic that knows the base. The question: does the soft residual
-# then hold (or improve the base's 22% of captures near the wall, 85% against flee) for 120k env steps of actor updates?
+# Encircling study (docs/experiments.md), run "standard_obs-matd3-cond311-shared-short-pink-residual-wall-burnin-l2-1-90k":
+# the shipped encircle-c3's configuration (standard_obs_matd3_cond311_shared_short_pink_residual_soft_burnin_l2_1_150k.yml)
+# with one change, the base: encircle_wall (encircle_soft with its slots on the ring's open arc where the ring crosses
+# the wall), run to 90k env steps (the soft runs' best models came at 5-90k). Why: the soft base's standoffs at the wall
+# (flee 85%, 4 pursuers 80%) are what the learned residual on it could not remove (flee 42-83%, 4 pursuers 78-98%);
+# the wall base alone captures flee in 100% of 200 episodes and 4 pursuers in 97%. The question: does the residual
+# keep item 3 on this base, and keep flee and 4-8 pursuers where the base has them?
 #
-#   sb3-maddpg train zoo_configs/encircle_study/standard_obs_matd3_cond311_shared_short_pink_residual_soft_burnin_l2_1_150k.yml --seed 0 --eval-freq 5000 --eval-episodes 100 --eval-condition 3 1 2
+#   sb3-maddpg train zoo_configs/encircle_study/standard_obs_matd3_cond311_shared_short_pink_residual_wall_burnin_l2_1_90k.yml --seed 0 --eval-freq 5000 --eval-episodes 100 --eval-condition 3 1 2
 PursuitEvasion-Encircle-C3-v0:
-  n_timesteps: 150000
+  n_timesteps: 90000
   policy: MlpPolicy
   policy_kwargs: "dict(net_arch=dict(pi=[64, 64], qf=[256, 128]), critic_action_layer=1, n_critics=2, share_actor=True, append_agent_id=False)"
   n_envs: 8
@@ -36,4 +35,4 @@ PursuitEvasion-Encircle-C3-v0:
     observation: standard
     evader: voronoi+flee
     condition: 3+1+1
-    base_policy: encircle_soft
+    base_policy: encircle_wall

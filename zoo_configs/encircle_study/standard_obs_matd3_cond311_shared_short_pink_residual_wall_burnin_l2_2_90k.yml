@@ -1,0 +1,37 @@
+# Encircling study (docs/experiments.md), run "standard_obs-matd3-cond311-shared-short-pink-residual-wall-burnin-l2-2-90k":
+# standard_obs_matd3_cond311_shared_short_pink_residual_wall_burnin_l2_1_90k.yml with one change, action_l2: 2 (between
+# the two penalties tried on this base). Why: on encircle_wall, action_l2: 1 lifts condition 3 to 99-100% but its
+# capture time drifts up after the burn-in (seed 0's best: 46 s over 500 episodes), and action_l2: 3 holds the
+# residual near its base (89-98% of 100 condition-3 episodes, seeds 0-1). The question: does the middle keep the lift
+# without the drift?
+#
+#   sb3-maddpg train zoo_configs/encircle_study/standard_obs_matd3_cond311_shared_short_pink_residual_wall_burnin_l2_2_90k.yml --seed 0 --eval-freq 5000 --eval-episodes 100 --eval-condition 3 1 2
+PursuitEvasion-Encircle-C3-v0:
+  n_timesteps: 90000
+  policy: MlpPolicy
+  policy_kwargs: "dict(net_arch=dict(pi=[64, 64], qf=[256, 128]), critic_action_layer=1, n_critics=2, share_actor=True, append_agent_id=False)"
+  n_envs: 8
+  buffer_size: 300000
+  learning_starts: 10000
+  batch_size: 256
+  learning_rate: 0.0001
+  critic_learning_rate: 0.0003
+  gamma: 0.99
+  tau: 0.005
+  target_update_interval: 1
+  train_freq: 1
+  gradient_steps: 2
+  action_noise: pink
+  policy_delay: 2
+  target_policy_noise: 0.2
+  target_noise_clip: 0.5
+  critic_burn_in: 5000
+  action_l2: 2.0
+  normalize: false
+  env_kwargs:
+    evader_training_scale: 0.5
+    max_steps: 1000
+    observation: standard
+    evader: voronoi+flee
+    condition: 3+1+1
+    base_policy: encircle_wall
