@@ -264,7 +264,7 @@ def test_overrides_are_validated_too(tmp_path):
     assert yaml.safe_load(resolved.to_yaml()) == {"PursuitEvasion-Encircle-C1-v0": {**BASE, "n_timesteps": 77}}
 
 
-@pytest.mark.parametrize("name", ["encircle", "encircle_soft", "encircle_wall"])
+@pytest.mark.parametrize("name", ["encircle", "encircle_soft", "encircle_wall", "encircle_wall_wide"])
 def test_warmup_policy_names_become_scripted_controllers_in_the_training_layer(tmp_path, name):
     from sb3_maddpg import MADDPG
     from sb3_maddpg.application.policies import ScriptedPursuerPolicy

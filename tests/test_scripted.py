@@ -10,9 +10,11 @@ import pytest
 from pursuit_evasion import make_config
 from pursuit_evasion.scripted import (
     SOFT_FULL_TURN_ERROR,
+    WIDE_FULL_TURN_ERROR,
     encircle,
     encircle_soft,
     encircle_wall,
+    encircle_wall_wide,
     make_scripted_policy,
     open_arc_slots,
     steer,
@@ -89,4 +91,29 @@ def test_the_wall_encircler_captures_the_flee_evader_where_the_soft_one_stands_o
     wall = run_episodes(ScriptedPursuerPolicy("encircle_wall"), config, evader="flee", n_episodes=40, seed=0)
     soft = run_episodes(ScriptedPursuerPolicy("encircle_soft"), config, evader="flee", n_episodes=40, seed=0)
     assert wall.captured.mean() >= 0.95
+    assert soft.captured.mean() <= 0.9
+
+
+def test_the_wide_wall_encircler_is_the_wall_one_with_a_wider_ring_and_softer_steering():
+    rng = np.random.default_rng(2)
+    pursuers = np.concatenate([rng.uniform(-60, 60, (64, 3, 2)), rng.uniform(-3, 3, (64, 3, 1))], axis=2)
+    evader = np.concatenate([rng.uniform(-45, 45, (64, 2)), rng.uniform(-3, 3, (64, 1))], axis=1)
+    config = make_config(3)
+    wide = encircle_wall_wide(pursuers, evader, config)
+    radius = 8 * config.evader_speed / config.evader_max_turn_rate  # 25.5 m
+    expected = encircle(
+        pursuers, evader, config, wide_radius=radius, full_turn_error=WIDE_FULL_TURN_ERROR, open_arc=True
+    )
+    assert np.array_equal(wide, expected)
+    assert not np.array_equal(wide, encircle_wall(pursuers, evader, config))
+    assert make_scripted_policy("encircle_wall_wide") is encircle_wall_wide
+
+
+def test_the_wide_wall_encircler_captures_four_pursuers_episodes_where_the_soft_one_trails():
+    """docs/experiments.md, session 18: 100% against encircle_soft's 77.2% with 4 pursuers over the protocol's 500
+    starts; 40 starts here."""
+    config = make_config(3, n_pursuers=4)
+    wide = run_episodes(ScriptedPursuerPolicy("encircle_wall_wide"), config, n_episodes=40, seed=0)
+    soft = run_episodes(ScriptedPursuerPolicy("encircle_soft"), config, n_episodes=40, seed=0)
+    assert wide.captured.mean() == 1.0
     assert soft.captured.mean() <= 0.9

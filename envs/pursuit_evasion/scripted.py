@@ -14,12 +14,15 @@ from pursuit_evasion.geometry import wrap_angle
 __all__ = [
     "SCRIPTED_POLICIES",
     "SOFT_FULL_TURN_ERROR",
+    "WIDE_FULL_TURN_ERROR",
+    "WIDE_RING_TURNING_RADII",
     "PursuerPolicyFn",
     "add_residual",
     "check_base_policy",
     "encircle",
     "encircle_soft",
     "encircle_wall",
+    "encircle_wall_wide",
     "make_scripted_policy",
     "open_arc_slots",
     "pure_pursuit",
@@ -36,6 +39,13 @@ PursuerPolicyFn = Callable[[np.ndarray, np.ndarray, ArenaConfig], np.ndarray]
 #: degrees (docs/experiments.md, session 16: 100% in conditions 1-3 on two sets of starts, where 90 degrees misses
 #: condition-1 episodes, and 87% against `flee` where 126 degrees gets 69%).
 SOFT_FULL_TURN_ERROR = 0.6 * np.pi
+
+#: :func:`encircle_wall_wide`'s constants: a full turn at 126 degrees of heading error, and a ring of eight evader
+#: turning radii (four turning diameters, 25.5 m in every Table 3 condition) while the spread is uneven, against
+#: :func:`encircle`'s six. Chosen on 200 of the protocol's starts among 4 / 6 / 8 radii and 90 / 108 / 126 degrees
+#: (docs/experiments.md, session 18), then measured on its 500 starts and on 500 fresh ones.
+WIDE_FULL_TURN_ERROR = 0.7 * np.pi
+WIDE_RING_TURNING_RADII = 8.0
 
 
 def steer(
@@ -150,12 +160,25 @@ def encircle_wall(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: Ar
     return encircle(pursuer_poses, evader_pose, config, full_turn_error=SOFT_FULL_TURN_ERROR, open_arc=True)
 
 
+def encircle_wall_wide(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
+    """:func:`encircle_wall` with a wider ring while the spread is uneven (:data:`WIDE_RING_TURNING_RADII` evader
+    turning radii instead of six) and softer steering (:data:`WIDE_FULL_TURN_ERROR`). The wider ring keeps the
+    bunched pursuers of a chase farther apart around the evader: on the protocol it captures 100% in conditions 1-3
+    and with 4, 5 and 8 pursuers, 99.4-99.6% with 6 and 7, and 92% against ``flee`` (docs/experiments.md, session
+    18)."""
+    wide_radius = WIDE_RING_TURNING_RADII * config.evader_speed / max(config.evader_max_turn_rate, 1e-9)
+    return encircle(
+        pursuer_poses, evader_pose, config, wide_radius=wide_radius, full_turn_error=WIDE_FULL_TURN_ERROR, open_arc=True
+    )
+
+
 #: Scripted pursuer policies selectable by name.
 SCRIPTED_POLICIES: dict[str, PursuerPolicyFn] = {
     "pure_pursuit": pure_pursuit,
     "encircle": encircle,
     "encircle_soft": encircle_soft,
     "encircle_wall": encircle_wall,
+    "encircle_wall_wide": encircle_wall_wide,
 }
 
 

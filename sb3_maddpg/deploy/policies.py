@@ -28,7 +28,7 @@ def make_policy(
 
     :param model: the MADDPG zip, read without unpickling unless ``trust_model`` (see docs/security.md).
     :param scripted: a name of :data:`~pursuit_evasion.scripted.SCRIPTED_POLICIES` (``"pure_pursuit"``,
-        ``"encircle"``, ``"encircle_soft"``, ``"encircle_wall"``).
+        ``"encircle"``, ``"encircle_soft"``, ``"encircle_wall"``, ``"encircle_wall_wide"``).
     :param observation: the observation the model must read, if the caller names one (``--observation``): a
         model that reads another is refused; ``None``: the model's own (its run's ``config.yml``, else told from
         its size).
