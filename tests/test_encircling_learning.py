@@ -49,17 +49,29 @@ def test_the_from_scratch_encircling_configuration_learns_to_capture_in_conditio
 
 
 @pytest.mark.slow
-def test_the_shipped_residual_configuration_learns_from_its_initial_weights(tmp_path):
+def test_the_shipped_residual_configuration_keeps_its_base_through_its_first_actor_updates(tmp_path):
     """The shipped encircling agent's configuration (trained_agents/encircle-c3: a residual on the scripted
-    encircle_wall, the critics' burn-in to env step 30k, action_l2: 1), seed 1, 40k env steps (7,500 gradient
-    steps; 3-5 minutes), evaluated every 5k: the evaluations before any actor update are the initial weights' (the
-    base plus a random residual, 88% of the 100 episodes in the study's run, all six identical), and the learning
-    after the burn-in must lift condition 3 above them, to >= 97% (the study's seed 1: 94% at 35k, 100% at 40k;
-    seeds 3 and 4 also reach 97-100% by 40k, seeds 0, 2 and 5 only later). A broken burn-in (the residual moving
-    before its critic knows the base), penalty or base loses it: without the burn-in the soft residual fell to 3%
-    within 625 updates (session 16). (Session 17's shipped configuration, on encircle_soft, is
-    trained_agents/encircle-c3-soft's; its seed 1 passed this test in 3 min 16 s.)"""
-    rates = _eval_capture_rates(AGENTS / "encircle-c3" / "train_config.yml", tmp_path / "run", 40000, 1, 5000)
+    encircle_wall_wide, the critics' burn-in to env step 30k, action_l2: 1), seed 1, 35k env steps (6,250 gradient
+    steps, the last 1,250 with actor updates; 2-4 minutes), evaluated every 5k on 100 condition-3 episodes: the base
+    with the random initial residual captures 100% (the study's seeds 0-3 all do), and the first actor updates must
+    keep it at >= 97% (the study's seeds 0-2: 100% at 35k, where their best models come from). A residual that moves
+    before its critic knows the base, or without its penalty, drifts off it: without the burn-in the soft residual
+    fell to 3% within 625 updates (session 16)."""
+    rates = _eval_capture_rates(AGENTS / "encircle-c3" / "train_config.yml", tmp_path / "run", 35000, 1, 5000)
+    assert len(rates) == 7, rates
+    assert min(rates[:6]) >= 0.97 and rates[-1] >= 0.97, f"capture rates {rates} in 35k env steps"
+
+
+@pytest.mark.slow
+def test_the_wall_residual_configuration_learns_from_its_initial_weights(tmp_path):
+    """trained_agents/encircle-c3-wall's configuration (a residual on the scripted encircle_wall, the critics'
+    burn-in to env step 30k, action_l2: 1), seed 1, 40k env steps (7,500 gradient steps; 3-5 minutes), evaluated
+    every 5k: the evaluations before any actor update are the initial weights' (the base plus a random residual, 88%
+    of the 100 episodes in the study's run, all six identical), and the learning after the burn-in must lift
+    condition 3 above them, to >= 97% (the study's seed 1: 94% at 35k, 100% at 40k; seeds 3 and 4 also reach
+    97-100% by 40k, seeds 0, 2 and 5 only later). A broken burn-in, penalty or base loses it. (Session 17's
+    configuration on encircle_soft, trained_agents/encircle-c3-soft's, passed the same test with its seed 1.)"""
+    rates = _eval_capture_rates(AGENTS / "encircle-c3-wall" / "train_config.yml", tmp_path / "run", 40000, 1, 5000)
     assert len(rates) == 8, rates
     before, after = rates[:6], rates[6:]
     assert len(set(before)) == 1 and before[0] < 0.97, f"initial weights: {rates}"

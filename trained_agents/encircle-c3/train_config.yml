@@ -1,12 +1,12 @@
-# Encircling study (docs/experiments.md), run "standard_obs-matd3-cond311-shared-short-pink-residual-wall-burnin-l2-1-90k":
-# the shipped encircle-c3's configuration (standard_obs_matd3_cond311_shared_short_pink_residual_soft_burnin_l2_1_150k.yml)
-# with one change, the base: encircle_wall (encircle_soft with its slots on the ring's open arc where the ring crosses
-# the wall), run to 90k env steps (the soft runs' best models came at 5-90k). Why: the soft base's standoffs at the wall
-# (flee 85%, 4 pursuers 80%) are what the learned residual on it could not remove (flee 42-83%, 4 pursuers 78-98%);
-# the wall base alone captures flee in 100% of 200 episodes and 4 pursuers in 97%. The question: does the residual
-# keep item 3 on this base, and keep flee and 4-8 pursuers where the base has them?
+# Encircling study (docs/experiments.md), run "standard_obs-matd3-cond311-shared-short-pink-residual-wide-burnin-l2-1-90k":
+# standard_obs_matd3_cond311_shared_short_pink_residual_wall_burnin_l2_1_90k.yml (the shipped encircle-c3's
+# configuration) with one change, the base: encircle_wall_wide (encircle_wall with a ring of 8 evader turning radii
+# while the spread is uneven and a full turn at 126 degrees). Why: on encircle_wall the residual keeps flee (99-100%)
+# in the seeds that meet item 3 but holds 4-8 pursuers in two seeds of six; encircle_wall_wide alone captures 100% in
+# conditions 1-3 and 99.4-100% with 4-8 pursuers (500 episodes), 92% against flee. The question: does the residual
+# keep that base's figures while it learns?
 #
-#   sb3-maddpg train zoo_configs/encircle_study/standard_obs_matd3_cond311_shared_short_pink_residual_wall_burnin_l2_1_90k.yml --seed 0 --eval-freq 5000 --eval-episodes 100 --eval-condition 3 1 2
+#   sb3-maddpg train zoo_configs/encircle_study/standard_obs_matd3_cond311_shared_short_pink_residual_wide_burnin_l2_1_90k.yml --seed 0 --eval-freq 5000 --eval-episodes 100 --eval-condition 3 1 2
 PursuitEvasion-Encircle-C3-v0:
   n_timesteps: 90000
   policy: MlpPolicy
@@ -35,4 +35,4 @@ PursuitEvasion-Encircle-C3-v0:
     observation: standard
     evader: voronoi+flee
     condition: 3+1+1
-    base_policy: encircle_wall
+    base_policy: encircle_wall_wide
