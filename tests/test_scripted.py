@@ -23,6 +23,16 @@ from sb3_maddpg.application.evaluation import run_episodes
 from sb3_maddpg.application.policies import ScriptedPursuerPolicy
 
 
+def _random_poses(seed: int, pursuer_extent: float, evader_extent: float) -> tuple[np.ndarray, np.ndarray]:
+    """64 arenas of 3 pursuers and an evader, positions uniform in squares of half-width ``*_extent`` (m)."""
+    rng = np.random.default_rng(seed)
+    pursuers = np.concatenate(
+        [rng.uniform(-pursuer_extent, pursuer_extent, (64, 3, 2)), rng.uniform(-3, 3, (64, 3, 1))], axis=2
+    )
+    evader = np.concatenate([rng.uniform(-evader_extent, evader_extent, (64, 2)), rng.uniform(-3, 3, (64, 1))], axis=1)
+    return pursuers, evader
+
+
 def _facing(error_deg: float) -> tuple[np.ndarray, np.ndarray]:
     """One pursuer at the origin, heading 0, and a target at ``error_deg`` degrees of heading error."""
     angle = np.deg2rad(error_deg)
@@ -38,9 +48,7 @@ def test_steer_turns_in_proportion_to_the_heading_error_up_to_its_full_turn_erro
 
 
 def test_the_soft_encircler_is_the_encircler_with_a_wider_full_turn_error():
-    rng = np.random.default_rng(0)
-    pursuers = np.concatenate([rng.uniform(-30, 30, (64, 3, 2)), rng.uniform(-3, 3, (64, 3, 1))], axis=2)
-    evader = np.concatenate([rng.uniform(-30, 30, (64, 2)), rng.uniform(-3, 3, (64, 1))], axis=1)
+    pursuers, evader = _random_poses(0, 30, 30)
     config = make_config(3)
     soft = encircle_soft(pursuers, evader, config)
     assert np.array_equal(soft, encircle(pursuers, evader, config, full_turn_error=SOFT_FULL_TURN_ERROR))
@@ -77,9 +85,7 @@ def test_the_open_arc_spreads_the_slots_over_the_part_of_the_ring_inside_the_are
 
 
 def test_the_wall_encircler_is_the_soft_one_away_from_the_wall():
-    rng = np.random.default_rng(1)
-    pursuers = np.concatenate([rng.uniform(-10, 10, (64, 3, 2)), rng.uniform(-3, 3, (64, 3, 1))], axis=2)
-    evader = np.concatenate([rng.uniform(-10, 10, (64, 2)), rng.uniform(-3, 3, (64, 1))], axis=1)
+    pursuers, evader = _random_poses(1, 10, 10)
     config = make_config(3)  # 19.1 m at most from the evader: every ring inside 67.5 m
     assert np.array_equal(encircle_wall(pursuers, evader, config), encircle_soft(pursuers, evader, config))
     assert make_scripted_policy("encircle_wall") is encircle_wall
@@ -95,9 +101,7 @@ def test_the_wall_encircler_captures_the_flee_evader_where_the_soft_one_stands_o
 
 
 def test_the_wide_wall_encircler_is_the_wall_one_with_a_wider_ring_and_softer_steering():
-    rng = np.random.default_rng(2)
-    pursuers = np.concatenate([rng.uniform(-60, 60, (64, 3, 2)), rng.uniform(-3, 3, (64, 3, 1))], axis=2)
-    evader = np.concatenate([rng.uniform(-45, 45, (64, 2)), rng.uniform(-3, 3, (64, 1))], axis=1)
+    pursuers, evader = _random_poses(2, 60, 45)
     config = make_config(3)
     wide = encircle_wall_wide(pursuers, evader, config)
     radius = 8 * config.evader_speed / config.evader_max_turn_rate  # 25.5 m
