@@ -178,7 +178,8 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
         (
             "PursuitEvasion-v0",
             {"warmup_policy": "random"},
-            r"warmup_policy must be null or one of \['pure_pursuit', 'encircle', 'encircle_soft'\], got 'random'",
+            r"warmup_policy must be null or one of \['pure_pursuit', 'encircle', 'encircle_soft', 'encircle_wall', "
+            r"'encircle_wall_wide'\], got 'random'",
         ),
         (
             "PursuitEvasion-v0",
