@@ -1,6 +1,6 @@
 """The scripted pursuer policies: the steering law, the soft encircler, the wall encircler's open arc, and that each
 encircler does what its docstring says (the soft one captures where the deadbeat one does not; the wall one where
-the soft one stands off at the wall)."""
+the soft one stands off at the wall; the wide one's ring tightens with many pursuers)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ import pytest
 from pursuit_evasion import make_config
 from pursuit_evasion.scripted import (
     SOFT_FULL_TURN_ERROR,
+    THREE_PURSUER_GAP,
     WIDE_FULL_TURN_ERROR,
     encircle,
     encircle_soft,
@@ -121,3 +122,51 @@ def test_the_wide_wall_encircler_captures_four_pursuers_episodes_where_the_soft_
     soft = run_episodes(ScriptedPursuerPolicy("encircle_soft"), config, n_episodes=40, seed=0)
     assert wide.captured.mean() == 1.0
     assert soft.captured.mean() <= 0.9
+
+
+def test_the_reference_gap_sets_how_far_the_largest_gap_widens_the_ring():
+    # 8 pursuers 20 m from the evader at the origin, bearings 0, 105, 141.4, ..., 321.4 degrees: the largest gap is
+    # 105 degrees, 60 over the even 45. In units of the even gap that is 1.33, clipped to 1: the ring is at its wide
+    # radius. In units of THREE_PURSUER_GAP (120 degrees) it is 0.5: the ring is halfway from half the capture
+    # distance (2.5 m) to the wide radius, as an even-gap ring whose wide radius is that halfway point.
+    config = make_config(3, n_pursuers=8)
+    bearings = np.deg2rad(np.r_[0.0, 105.0 + np.arange(7) * 255.0 / 7])
+    pursuers = np.stack([20 * np.cos(bearings), 20 * np.sin(bearings), np.zeros(8)], axis=-1)[None]
+    evader = np.zeros((1, 3))
+    wide, tight = 25.0, 0.5 * config.capture_distance
+    as_three = encircle(pursuers, evader, config, wide_radius=wide, reference_gap=THREE_PURSUER_GAP)
+    halfway = encircle(pursuers, evader, config, wide_radius=tight + 0.5 * (wide - tight))
+    np.testing.assert_allclose(as_three, halfway)
+    assert np.array_equal(
+        encircle(pursuers, evader, config, wide_radius=wide),
+        encircle(pursuers, evader, config, wide_radius=wide, reference_gap=2 * np.pi / 8),
+    )
+    assert not np.allclose(as_three, encircle(pursuers, evader, config, wide_radius=wide))
+
+
+class _EvenGapWideEncircler:
+    """``encircle_wall_wide`` as session 18 had it: the largest gap measured in units of the even gap."""
+
+    name = "encircle_wall_wide, even-gap units"
+    observation = None
+
+    def check_pursuer_count(self, n_pursuers):
+        pass
+
+    def act(self, observations, pursuer_poses, evader_pose, config):
+        radius = 8 * config.evader_speed / config.evader_max_turn_rate
+        return encircle(
+            pursuer_poses, evader_pose, config, wide_radius=radius, full_turn_error=WIDE_FULL_TURN_ERROR, open_arc=True
+        )
+
+
+def test_the_wide_wall_encircler_tightens_its_ring_with_eight_pursuers():
+    """docs/experiments.md, session 19: with 8 pursuers the even gap's units (45 degrees) keep the ring wide by the
+    wall; on the protocol's 500 starts the wide encircler captures in 10.2 s on average, against 33.3 s with them."""
+    config = make_config(3, n_pursuers=8)
+    wide = run_episodes(ScriptedPursuerPolicy("encircle_wall_wide"), config, n_episodes=40, seed=0)
+    before = run_episodes(_EvenGapWideEncircler(), config, n_episodes=40, seed=0)
+    assert wide.captured.all()
+    mean_time = wide.steps.mean() * config.dt
+    assert mean_time < 15.0
+    assert before.steps.mean() * config.dt > 2 * mean_time

@@ -14,6 +14,7 @@ from pursuit_evasion.geometry import wrap_angle
 __all__ = [
     "SCRIPTED_POLICIES",
     "SOFT_FULL_TURN_ERROR",
+    "THREE_PURSUER_GAP",
     "WIDE_FULL_TURN_ERROR",
     "WIDE_RING_TURNING_RADII",
     "PursuerPolicyFn",
@@ -47,6 +48,12 @@ SOFT_FULL_TURN_ERROR = 0.6 * np.pi
 WIDE_FULL_TURN_ERROR = 0.7 * np.pi
 WIDE_RING_TURNING_RADII = 8.0
 
+#: :func:`encircle_wall_wide`'s reference gap: the even gap of three pursuers (120 degrees). Its ring is wide once
+#: the largest angular gap exceeds the even one by this much, for any number of pursuers, so a gap the evader can
+#: escape through counts by its size rather than by its ratio to ``2 pi / N``; with three pursuers it is the even
+#: gap, so the 3-pursuer ring (and every policy trained on it) is unchanged (docs/experiments.md, session 19).
+THREE_PURSUER_GAP = 2.0 * np.pi / 3
+
 
 def steer(
     poses: np.ndarray, target_xy: np.ndarray, max_turn_rate: float, dt: float, full_turn_error: float | None = None
@@ -77,14 +84,16 @@ def encircle(
     wide_radius: float | None = None,
     full_turn_error: float | None = None,
     open_arc: bool = False,
+    reference_gap: float | None = None,
 ) -> np.ndarray:
     """Geometric encircling: pursuers hold evenly spaced slots on a circle around the evader that shrinks as
     their spread around it becomes even, then close in.
 
     Slots follow the pursuers' angular order around the evader (no crossings); the slot ring is rotated to the
     circular mean of the pursuers' angular offsets from evenly spaced slots. The ring radius goes from
-    ``wide_radius`` (default: three of the evader's turning diameters) when the largest angular gap is twice
-    the even one, down to half the capture distance when the spread is even.
+    ``wide_radius`` (default: three of the evader's turning diameters) when the largest angular gap exceeds the
+    even one ``2 pi / N`` by ``reference_gap`` (default: the even gap, so at twice the even gap), down to half the
+    capture distance when the spread is even.
 
     :param wide_radius: radius of the ring while the spread is uneven (m).
     :param full_turn_error: heading error (rad) at which a pursuer turns fully toward its slot (:func:`steer`);
@@ -94,6 +103,10 @@ def encircle(
         pursuer reaches, so near the wall the spread never becomes even and the ring never tightens: against an
         evader that runs to the wall (``flee``) or with four pursuers, the episodes that time out are pursuers
         trailing the evader along the wall, bunched on its inner side.
+    :param reference_gap: the largest gap's excess over the even one (rad) at which the ring is at
+        ``wide_radius``. The default, the even gap, makes the threshold shrink with ``N``: with eight pursuers
+        (45 degrees) the arc a ring near the wall leaves closed exceeds it by itself, so there the ring never
+        tightens (:func:`encircle_wall_wide` sets :data:`THREE_PURSUER_GAP`).
     """
     n_pursuers = pursuer_poses.shape[1]
     rel = pursuer_poses[..., :2] - evader_pose[:, None, :2]
@@ -106,7 +119,7 @@ def encircle(
     slot = base[:, None] + rank * even
     sorted_angle = np.take_along_axis(angle, order, axis=1)
     gaps = np.diff(np.concatenate([sorted_angle, sorted_angle[:, :1] + 2.0 * np.pi], axis=1), axis=1)
-    unevenness = np.clip((gaps.max(axis=1) - even) / even, 0.0, 1.0)
+    unevenness = np.clip((gaps.max(axis=1) - even) / (even if reference_gap is None else reference_gap), 0.0, 1.0)
     if wide_radius is None:
         wide_radius = 6.0 * config.evader_speed / max(config.evader_max_turn_rate, 1e-9)
     tight = 0.5 * config.capture_distance
@@ -164,11 +177,22 @@ def encircle_wall_wide(pursuer_poses: np.ndarray, evader_pose: np.ndarray, confi
     """:func:`encircle_wall` with a wider ring while the spread is uneven (:data:`WIDE_RING_TURNING_RADII` evader
     turning radii instead of six) and softer steering (:data:`WIDE_FULL_TURN_ERROR`). The wider ring keeps the
     bunched pursuers of a chase farther apart around the evader: on the protocol it captures 100% in conditions 1-3
-    and with 4, 5 and 8 pursuers, 99.4-99.6% with 6 and 7, and 92% against ``flee`` (docs/experiments.md, session
-    18)."""
+    and 92% against ``flee`` (docs/experiments.md, session 18).
+
+    Its ring tightens by the largest gap's excess over the even one in units of :data:`THREE_PURSUER_GAP` (session
+    19) rather than of the even gap: the same ring as before with three pursuers, and with more a ring that
+    tightens near the wall (with eight, the even gap's units kept it wide there, and a residual policy trained on it
+    lost an episode of 500 to a stalemate by the wall). With 4-8 pursuers it captures 99.6-100% in condition 3, in
+    10.2-17.6 s where the even gap's units took 20.7-33.3 s."""
     wide_radius = WIDE_RING_TURNING_RADII * config.evader_speed / max(config.evader_max_turn_rate, 1e-9)
     return encircle(
-        pursuer_poses, evader_pose, config, wide_radius=wide_radius, full_turn_error=WIDE_FULL_TURN_ERROR, open_arc=True
+        pursuer_poses,
+        evader_pose,
+        config,
+        wide_radius=wide_radius,
+        full_turn_error=WIDE_FULL_TURN_ERROR,
+        open_arc=True,
+        reference_gap=THREE_PURSUER_GAP,
     )
 
 
