@@ -13,6 +13,7 @@ from pursuit_evasion.geometry import wrap_angle
 
 __all__ = [
     "SCRIPTED_POLICIES",
+    "RING_TURNING_RADII",
     "SOFT_FULL_TURN_ERROR",
     "THREE_PURSUER_GAP",
     "WIDE_FULL_TURN_ERROR",
@@ -29,6 +30,7 @@ __all__ = [
     "pure_pursuit",
     "residual_turns",
     "steer",
+    "wide_ring_radius",
     "with_base_turns",
 ]
 
@@ -40,6 +42,10 @@ PursuerPolicyFn = Callable[[np.ndarray, np.ndarray, ArenaConfig], np.ndarray]
 #: degrees (docs/experiments.md, session 16: 100% in conditions 1-3 on two sets of starts, where 90 degrees misses
 #: condition-1 episodes, and 87% against `flee` where 126 degrees gets 69%).
 SOFT_FULL_TURN_ERROR = 0.6 * np.pi
+
+#: :func:`encircle`'s wide ring radius in evader turning radii (three turning diameters, 19.1 m in every Table 3
+#: condition).
+RING_TURNING_RADII = 6.0
 
 #: :func:`encircle_wall_wide`'s constants: a full turn at 126 degrees of heading error, and a ring of eight evader
 #: turning radii (four turning diameters, 25.5 m in every Table 3 condition) while the spread is uneven, against
@@ -53,6 +59,13 @@ WIDE_RING_TURNING_RADII = 8.0
 #: escape through counts by its size rather than by its ratio to ``2 pi / N``; with three pursuers it is the even
 #: gap, so the 3-pursuer ring (and every policy trained on it) is unchanged (docs/experiments.md, session 19).
 THREE_PURSUER_GAP = 2.0 * np.pi / 3
+
+
+def wide_ring_radius(config: ArenaConfig, turning_radii: float = RING_TURNING_RADII) -> float:
+    """An encircler's wide ring radius (m): ``turning_radii`` times the evader's turning radius ``V_e / omega_e``
+    (3.18 m in every Table 3 condition); :data:`RING_TURNING_RADII` for :func:`encircle`,
+    :data:`WIDE_RING_TURNING_RADII` for :func:`encircle_wall_wide`."""
+    return turning_radii * config.evader_speed / max(config.evader_max_turn_rate, 1e-9)
 
 
 def steer(
@@ -91,9 +104,9 @@ def encircle(
 
     Slots follow the pursuers' angular order around the evader (no crossings); the slot ring is rotated to the
     circular mean of the pursuers' angular offsets from evenly spaced slots. The ring radius goes from
-    ``wide_radius`` (default: three of the evader's turning diameters) when the largest angular gap exceeds the
-    even one ``2 pi / N`` by ``reference_gap`` (default: the even gap, so at twice the even gap), down to half the
-    capture distance when the spread is even.
+    ``wide_radius`` (default: :func:`wide_ring_radius`, six evader turning radii) when the largest angular gap
+    exceeds the even one ``2 pi / N`` by ``reference_gap`` (default: the even gap, so at twice the even gap), down
+    to half the capture distance when the spread is even.
 
     :param wide_radius: radius of the ring while the spread is uneven (m).
     :param full_turn_error: heading error (rad) at which a pursuer turns fully toward its slot (:func:`steer`);
@@ -121,7 +134,7 @@ def encircle(
     gaps = np.diff(np.concatenate([sorted_angle, sorted_angle[:, :1] + 2.0 * np.pi], axis=1), axis=1)
     unevenness = np.clip((gaps.max(axis=1) - even) / (even if reference_gap is None else reference_gap), 0.0, 1.0)
     if wide_radius is None:
-        wide_radius = 6.0 * config.evader_speed / max(config.evader_max_turn_rate, 1e-9)
+        wide_radius = wide_ring_radius(config)
     tight = 0.5 * config.capture_distance
     radius = tight + (wide_radius - tight) * unevenness
     if open_arc:
@@ -184,12 +197,11 @@ def encircle_wall_wide(pursuer_poses: np.ndarray, evader_pose: np.ndarray, confi
     tightens near the wall (with eight, the even gap's units kept it wide there, and a residual policy trained on it
     lost an episode of 500 to a stalemate by the wall). With 4-8 pursuers it captures 99.6-100% in condition 3, in
     10.2-17.6 s where the even gap's units took 20.7-33.3 s."""
-    wide_radius = WIDE_RING_TURNING_RADII * config.evader_speed / max(config.evader_max_turn_rate, 1e-9)
     return encircle(
         pursuer_poses,
         evader_pose,
         config,
-        wide_radius=wide_radius,
+        wide_radius=wide_ring_radius(config, WIDE_RING_TURNING_RADII),
         full_turn_error=WIDE_FULL_TURN_ERROR,
         open_arc=True,
         reference_gap=THREE_PURSUER_GAP,
