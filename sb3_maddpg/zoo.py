@@ -5,7 +5,8 @@ script (the zoo's documented way): this module adds ``MADDPG`` to ``rl_zoo3.ALGO
 modules hold), registers the scenario env ids (``import pursuit_evasion``) and hands over to the zoo's own
 ``train()`` / ``enjoy()`` with the remaining arguments. Conveniences: ``--algo maddpg`` is the default, and for
 ``train`` the repository's ``zoo_configs/maddpg.yml`` is the default ``-conf``; a config entry is validated
-before the zoo starts (a bad key fails with the accepted values). Needs the ``[zoo]`` extra (``rl_zoo3``).
+before the zoo starts (a bad key fails with the accepted values). The registered class is :class:`ZooMADDPG`, which
+records its env's scenario on the model as ``sb3-maddpg train`` does. Needs the ``[zoo]`` extra (``rl_zoo3``).
 
 ``train --optimize`` runs an Optuna study of MADDPG's hyper-parameters (:mod:`sb3_maddpg.sweeps`): the objective is
 the capture rate of the periodic evaluation; the study lives in ``--storage`` (default: the SQLite file
@@ -28,7 +29,18 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-__all__ = ["COMMANDS", "DEFAULT_CONFIG", "main", "prepare_sweep", "register_maddpg", "validate_zoo_arguments"]
+from sb3_maddpg.application.policies import ObservationNormalizer, TrainedScenario, record_scenario
+from sb3_maddpg.maddpg import MADDPG
+
+__all__ = [
+    "COMMANDS",
+    "DEFAULT_CONFIG",
+    "ZooMADDPG",
+    "main",
+    "prepare_sweep",
+    "register_maddpg",
+    "validate_zoo_arguments",
+]
 
 COMMANDS: tuple[str, ...] = ("train", "enjoy")
 #: The repository's zoo config (present in a source checkout / editable install).
@@ -36,9 +48,25 @@ DEFAULT_CONFIG = Path(__file__).resolve().parents[1] / "zoo_configs" / "maddpg.y
 USAGE = "usage: python -m sb3_maddpg.zoo {train,enjoy} [rl-zoo arguments, see --help of each]"
 
 
+class ZooMADDPG(MADDPG):
+    """:class:`~sb3_maddpg.maddpg.MADDPG` as the zoo builds it. On a pursuit-evasion env it records the env's
+    scenario on the model (observation, reward, residual base:
+    :func:`~sb3_maddpg.application.policies.record_scenario`), as ``sb3-maddpg train`` does: the zoo writes its
+    run's ``config.yml`` as a Python object, which ``sb3-maddpg evaluate`` does not read, so without the record a
+    zoo-trained residual policy would be evaluated without its base. Saved zips are plain MADDPG zips
+    (``MADDPG.load`` reads them)."""
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        if self.env is not None and self.env.has_attr("pursuit_evasion_scenario"):
+            scenario = TrainedScenario(**self.env.get_attr("pursuit_evasion_scenario", indices=[0])[0])
+            normalizes = ObservationNormalizer.of(self.get_vec_normalize_env()) is not None
+            record_scenario(self, scenario, normalizes_observations=normalizes)
+
+
 def register_maddpg() -> None:
-    """Add ``maddpg`` to ``rl_zoo3.ALGOS`` and to the module-level copies in the zoo's train/enjoy/experiment
-    modules; register the scenario env ids."""
+    """Add ``maddpg`` (:class:`ZooMADDPG`) to ``rl_zoo3.ALGOS`` and to the module-level copies in the zoo's
+    train/enjoy/experiment modules; register the scenario env ids."""
     import rl_zoo3
     import rl_zoo3.enjoy
     import rl_zoo3.exp_manager
@@ -46,10 +74,9 @@ def register_maddpg() -> None:
     import rl_zoo3.utils
 
     import pursuit_evasion  # noqa: F401  (registers PursuitEvasion-v0 and the six scenario ids)
-    from sb3_maddpg import MADDPG
     from sb3_maddpg.sweeps import register_maddpg_sampler
 
-    rl_zoo3.ALGOS["maddpg"] = MADDPG
+    rl_zoo3.ALGOS["maddpg"] = ZooMADDPG
     for module in (rl_zoo3.utils, rl_zoo3.train, rl_zoo3.enjoy, rl_zoo3.exp_manager):
         module.ALGOS = rl_zoo3.ALGOS
     register_maddpg_sampler()

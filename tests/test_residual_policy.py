@@ -74,6 +74,23 @@ def test_every_front_passes_the_base_policy(front):
         PursuitEvasionEnv(base_policy="spiral")
 
 
+def test_every_front_says_what_a_policy_trained_on_it_reads_and_adds_to():
+    """The scenario a trainer records on its model (the zoo's ``ZooMADDPG`` reads it through ``VecEnv.get_attr``)."""
+    from pursuit_evasion import PursuitEvasionParallelEnv
+
+    expected = {"observation": "standard", "reward": "encircle", "base_policy": "encircle_soft", "observe_base": True}
+    kwargs = {"observation": "standard", "base_policy": "encircle_soft", "observe_base": True}
+    assert PursuitEvasionEnv(**kwargs).pursuit_evasion_scenario == expected
+    assert PursuitEvasionVecEnv(n_envs=2, **kwargs).pursuit_evasion_scenario == expected
+    assert PursuitEvasionParallelEnv(**kwargs).pursuit_evasion_scenario == expected
+    assert PursuitEvasionEnv().pursuit_evasion_scenario == {
+        "observation": "paper",
+        "reward": "encircle",
+        "base_policy": None,
+        "observe_base": False,
+    }
+
+
 def test_a_config_names_the_base_policy_and_a_bad_one_is_refused():
     validate_env_kwargs("PursuitEvasion-Encircle-C3-v0", {"base_policy": "encircle"}, "run.yml")
     with pytest.raises(ConfigError, match=r"run\.yml: env_kwargs: unknown base_policy 'spiral'; expected None or one"):
@@ -81,8 +98,7 @@ def test_a_config_names_the_base_policy_and_a_bad_one_is_refused():
     with pytest.raises(ConfigError, match=r"env_kwargs: unknown base_policy \['encircle'\]; expected None or one"):
         validate_env_kwargs("PursuitEvasion-Encircle-C3-v0", {"base_policy": ["encircle"]}, "run.yml")
     entry = {"n_timesteps": 10, "env_kwargs": {"base_policy": "encircle"}}
-    with pytest.raises(ConfigError, match=r"residual policy\) train with `sb3-maddpg train` only"):
-        validate_entry("PursuitEvasion-Encircle-C3-v0", entry, for_zoo=True)
+    validate_entry("PursuitEvasion-Encircle-C3-v0", entry, for_zoo=True)  # the zoo's models record their base
     with pytest.raises(ConfigError, match=r"warmup_policy 'encircle' with env_kwargs\.base_policy 'encircle'"):
         validate_entry("PursuitEvasion-Encircle-C3-v0", {**entry, "warmup_policy": "encircle"})
 

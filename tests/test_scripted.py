@@ -125,7 +125,7 @@ def test_the_wide_wall_encircler_captures_four_pursuers_episodes_where_the_soft_
 
 
 def test_the_reference_gap_sets_how_far_the_largest_gap_widens_the_ring():
-    # 8 pursuers 20 m from the evader at the origin, bearings 0, 105, 141.4, ..., 321.4 degrees: the largest gap is
+    # 8 pursuers 20 m from the evader at the origin, bearings 0, 105, 141.4, ..., 323.6 degrees: the largest gap is
     # 105 degrees, 60 over the even 45. In units of the even gap that is 1.33, clipped to 1: the ring is at its wide
     # radius. In units of THREE_PURSUER_GAP (120 degrees) it is 0.5: the ring is halfway from half the capture
     # distance (2.5 m) to the wide radius, as an even-gap ring whose wide radius is that halfway point.

@@ -37,17 +37,22 @@ def test_register_maddpg_in_the_zoo():
     import rl_zoo3.train
 
     from sb3_maddpg import MADDPG
-    from sb3_maddpg.zoo import _with_defaults, register_maddpg
+    from sb3_maddpg.zoo import ZooMADDPG, _with_defaults, register_maddpg
 
     register_maddpg()
-    assert rl_zoo3.ALGOS["maddpg"] is MADDPG
-    assert rl_zoo3.train.ALGOS["maddpg"] is MADDPG and rl_zoo3.exp_manager.ALGOS["maddpg"] is MADDPG
+    assert rl_zoo3.ALGOS["maddpg"] is ZooMADDPG and issubclass(ZooMADDPG, MADDPG)
+    assert rl_zoo3.train.ALGOS["maddpg"] is ZooMADDPG and rl_zoo3.exp_manager.ALGOS["maddpg"] is ZooMADDPG
     args = _with_defaults("train", ["--env", ENV_ID])
     assert args[args.index("--algo") + 1] == "maddpg" and args[args.index("-conf") + 1].endswith("maddpg.yml")
 
 
 def test_zoo_train_then_enjoy(tmp_path):
-    (tmp_path / "tiny.yml").write_text(yaml.safe_dump({ENV_ID: TINY}))
+    """A residual policy trained by the zoo records its scenario in the zip (the zoo's own config.yml is a Python
+    object that evaluation does not read), so evaluation adds its base; without the record it would not."""
+    from sb3_maddpg.application.policies import TrainedScenario, load_pursuer_policy, recorded_scenario
+
+    residual = {**TINY, "env_kwargs": {**TINY["env_kwargs"], "observation": "standard", "base_policy": "encircle_soft"}}
+    (tmp_path / "tiny.yml").write_text(yaml.safe_dump({ENV_ID: residual}))
     train = _zoo(
         "train", "--env", ENV_ID, "-conf", "tiny.yml", "-f", "logs", "--seed", "0", "--eval-freq", "-1", cwd=tmp_path
     )
@@ -55,6 +60,8 @@ def test_zoo_train_then_enjoy(tmp_path):
     run = tmp_path / "logs" / "maddpg" / f"{ENV_ID}_1"
     assert (run / f"{ENV_ID}.zip").is_file()
     assert "buffer_size" in (run / ENV_ID / "config.yml").read_text()
+    assert recorded_scenario(run / f"{ENV_ID}.zip") == TrainedScenario("standard", "encircle", "encircle_soft", False)
+    assert load_pursuer_policy(run / f"{ENV_ID}.zip").base_policy == "encircle_soft"
     enjoy = _zoo(
         "enjoy", "--env", ENV_ID, "-f", "logs", "--no-render", "-n", "120", "--env-kwargs", "max_steps:50", cwd=tmp_path
     )

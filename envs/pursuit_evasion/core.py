@@ -396,6 +396,18 @@ class SimulatorFront:
         curriculum); it replaces a mixture of training scales."""
         self.simulator.set_evader_training_scale(scale)
 
+    @property
+    def pursuit_evasion_scenario(self) -> dict[str, Any]:
+        """What a policy trained here reads and adds to: ``{"observation", "reward", "base_policy",
+        "observe_base"}``, the simulator's kinds. A trainer records them on its model (rl_zoo3's through
+        ``sb3_maddpg.zoo``, which reaches them by this distinctive name with ``VecEnv.get_attr``)."""
+        return {
+            "observation": self.simulator.observation_kind,
+            "reward": self.simulator.reward_kind,
+            "base_policy": self.simulator.base_policy,
+            "observe_base": self.simulator.observe_base,
+        }
+
 
 def make_simulator(
     condition: int | str | Sequence[int] | None = 1,

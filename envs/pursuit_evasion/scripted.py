@@ -118,8 +118,8 @@ def encircle(
         trailing the evader along the wall, bunched on its inner side.
     :param reference_gap: the largest gap's excess over the even one (rad) at which the ring is at
         ``wide_radius``. The default, the even gap, makes the threshold shrink with ``N``: with eight pursuers
-        (45 degrees) the arc a ring near the wall leaves closed exceeds it by itself, so there the ring never
-        tightens (:func:`encircle_wall_wide` sets :data:`THREE_PURSUER_GAP`).
+        near the wall the arc the ring leaves closed plus one spacing (about 120 degrees) is more than twice the
+        even 45, so there the ring never tightens (:func:`encircle_wall_wide` sets :data:`THREE_PURSUER_GAP`).
     """
     n_pursuers = pursuer_poses.shape[1]
     rel = pursuer_poses[..., :2] - evader_pose[:, None, :2]

@@ -371,11 +371,6 @@ def validate_entry(env_id: str, entry: Mapping[str, Any], for_zoo: bool = False,
             f"MADDPG unchanged (remove it, or train with sb3-maddpg train)"
         )
     env_kwargs = entry.get("env_kwargs") if isinstance(entry.get("env_kwargs"), dict) else {}
-    if for_zoo and (env_kwargs.get("base_policy") is not None or env_kwargs.get("observe_base")):
-        raise ConfigError(
-            f"{where}: env_kwargs.base_policy / observe_base (a residual policy) train with `sb3-maddpg train` only, "
-            f"whose run config.yml tells evaluate, record and deploy the model's base; the zoo's does not"
-        )
     if entry.get("warmup_policy") is not None and env_kwargs.get("base_policy") is not None:
         raise ConfigError(
             f"{where}: warmup_policy {entry['warmup_policy']!r} with env_kwargs.base_policy "
