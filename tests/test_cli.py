@@ -166,7 +166,9 @@ def test_evaluate_errors(tmp_path, capsys):
     assert main(["evaluate"]) == 2
     assert "give a MODEL" in capsys.readouterr().err
     assert main(["evaluate", str(tmp_path / "none.zip")]) == 2
-    names = "['encircle', 'encircle_soft', 'encircle_wall', 'encircle_wall_wide', 'pure_pursuit']"
+    names = (
+        "['encircle', 'encircle_soft', 'encircle_wall', 'encircle_wall_pinned', 'encircle_wall_wide', 'pure_pursuit']"
+    )
     assert f"scripted policy {names}" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["evaluate", "--policy", "pure_pursuit", "--condition", "4"])

@@ -38,7 +38,9 @@ def test_residual_turns_add_the_base_and_clip():
         residual_turns("spiral", residual, pursuers, evader, config)
 
 
-@pytest.mark.parametrize("base", ["encircle", "encircle_soft", "encircle_wall", "encircle_wall_wide"])
+@pytest.mark.parametrize(
+    "base", ["encircle", "encircle_soft", "encircle_wall", "encircle_wall_wide", "encircle_wall_pinned"]
+)
 def test_a_zero_residual_on_the_encircler_is_the_scripted_encircler(base):
     """The simulator with ``base_policy=base`` stepped with zero actions moves every arena exactly as the
     scripted policy does (same starts, same evader)."""

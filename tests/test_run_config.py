@@ -179,7 +179,7 @@ def test_zoo_noise_keys_build_what_the_zoo_builds():
             "PursuitEvasion-v0",
             {"warmup_policy": "random"},
             r"warmup_policy must be null or one of \['pure_pursuit', 'encircle', 'encircle_soft', 'encircle_wall', "
-            r"'encircle_wall_wide'\], got 'random'",
+            r"'encircle_wall_wide', 'encircle_wall_pinned'\], got 'random'",
         ),
         (
             "PursuitEvasion-v0",
@@ -265,7 +265,9 @@ def test_overrides_are_validated_too(tmp_path):
     assert yaml.safe_load(resolved.to_yaml()) == {"PursuitEvasion-Encircle-C1-v0": {**BASE, "n_timesteps": 77}}
 
 
-@pytest.mark.parametrize("name", ["encircle", "encircle_soft", "encircle_wall", "encircle_wall_wide"])
+@pytest.mark.parametrize(
+    "name", ["encircle", "encircle_soft", "encircle_wall", "encircle_wall_wide", "encircle_wall_pinned"]
+)
 def test_warmup_policy_names_become_scripted_controllers_in_the_training_layer(tmp_path, name):
     from sb3_maddpg import MADDPG
     from sb3_maddpg.application.policies import ScriptedPursuerPolicy

@@ -15,9 +15,11 @@ from pursuit_evasion.scripted import (
     encircle,
     encircle_soft,
     encircle_wall,
+    encircle_wall_pinned,
     encircle_wall_wide,
     make_scripted_policy,
     open_arc_slots,
+    open_arc_unevenness,
     steer,
 )
 from sb3_maddpg.application.evaluation import run_episodes
@@ -170,3 +172,40 @@ def test_the_wide_wall_encircler_tightens_its_ring_with_eight_pursuers():
     mean_time = wide.steps.mean() * config.dt
     assert mean_time < 15.0
     assert before.steps.mean() * config.dt > 2 * mean_time
+
+
+def test_the_open_arc_unevenness_measures_the_spread_against_the_open_arc_slots():
+    # evader on the wall at (70, 0), reach 67.5 m, ring of 20 m: cos(beta) = (67.5^2 - 70^2 - 20^2) / (2 * 70 * 20)
+    # = -0.265625, beta = 105.4 degrees; three pursuers on the open-arc slots (spacing s = (360 - 2 beta) / 3, half
+    # a spacing from each end) leave gaps s, s and, across the wall, 2 beta + s: unevenness 0. Moving the last one
+    # 30 degrees on opens a gap of s + 30: 30 degrees over, a quarter of THREE_PURSUER_GAP.
+    evader = np.array([[70.0, 0.0, 0.0]])
+    beta = np.arccos(-0.265625)
+    spacing = (2 * np.pi - 2 * beta) / 3
+    on_slots = beta + spacing * (np.arange(3) + 0.5)
+    assert open_arc_unevenness(on_slots[None], evader, 20.0, 67.5, THREE_PURSUER_GAP) == pytest.approx([0.0], abs=1e-12)
+    moved = on_slots + np.deg2rad([0.0, 0.0, 30.0])
+    np.testing.assert_allclose(open_arc_unevenness(moved[None], evader, 20.0, 67.5, THREE_PURSUER_GAP), [0.25])
+    # over the whole circle the same pursuers leave the closed arc as a gap: (2 beta + s - 120) / 120 > 1
+    assert (2 * beta + spacing - THREE_PURSUER_GAP) / THREE_PURSUER_GAP > 1
+
+
+def test_the_pinned_encircler_is_the_wide_one_unless_the_evader_is_at_the_wall():
+    pursuers, evader = _random_poses(3, 60, 45)  # evaders at most 63.6 m from the centre
+    config = make_config(3)
+    assert np.array_equal(encircle_wall_pinned(pursuers, evader, config), encircle_wall_wide(pursuers, evader, config))
+    evader[:, :2] *= 69.8 / np.linalg.norm(evader[:, :2], axis=1, keepdims=True)  # 0.2 m from the wall
+    assert not np.array_equal(
+        encircle_wall_pinned(pursuers, evader, config), encircle_wall_wide(pursuers, evader, config)
+    )
+    assert make_scripted_policy("encircle_wall_pinned") is encircle_wall_pinned
+
+
+def test_the_pinned_encircler_captures_an_evader_that_stays_at_the_wall():
+    """docs/experiments.md, session 19: the ``static`` evader runs straight into the wall and stays there; over the
+    protocol's 500 condition-3 starts the pinned encircler captures it every time, the wide one in 17%."""
+    config = make_config(3)
+    pinned = run_episodes(ScriptedPursuerPolicy("encircle_wall_pinned"), config, evader="static", n_episodes=40, seed=0)
+    wide = run_episodes(ScriptedPursuerPolicy("encircle_wall_wide"), config, evader="static", n_episodes=40, seed=0)
+    assert pinned.captured.all()
+    assert wide.captured.mean() <= 0.5

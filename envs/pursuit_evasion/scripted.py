@@ -14,19 +14,23 @@ from pursuit_evasion.geometry import wrap_angle
 __all__ = [
     "SCRIPTED_POLICIES",
     "RING_TURNING_RADII",
+    "PINNED_WALL_DISTANCE",
     "SOFT_FULL_TURN_ERROR",
     "THREE_PURSUER_GAP",
     "WIDE_FULL_TURN_ERROR",
     "WIDE_RING_TURNING_RADII",
     "PursuerPolicyFn",
     "add_residual",
+    "closed_arc",
     "check_base_policy",
     "encircle",
     "encircle_soft",
     "encircle_wall",
+    "encircle_wall_pinned",
     "encircle_wall_wide",
     "make_scripted_policy",
     "open_arc_slots",
+    "open_arc_unevenness",
     "pure_pursuit",
     "residual_turns",
     "steer",
@@ -59,6 +63,10 @@ WIDE_RING_TURNING_RADII = 8.0
 #: escape through counts by its size rather than by its ratio to ``2 pi / N``; with three pursuers it is the even
 #: gap, so the 3-pursuer ring (and every policy trained on it) is unchanged (docs/experiments.md, session 19).
 THREE_PURSUER_GAP = 2.0 * np.pi / 3
+
+#: :func:`encircle_wall_pinned`'s threshold: an evader within 0.5 m of the wall (a fifth of a body radius) is pinned
+#: against it, where the arena projects an evader that runs into the wall (docs/experiments.md, session 19).
+PINNED_WALL_DISTANCE = 0.5
 
 
 def wide_ring_radius(config: ArenaConfig, turning_radii: float = RING_TURNING_RADII) -> float:
@@ -98,6 +106,7 @@ def encircle(
     full_turn_error: float | None = None,
     open_arc: bool = False,
     reference_gap: float | None = None,
+    pinned_within: float | None = None,
 ) -> np.ndarray:
     """Geometric encircling: pursuers hold evenly spaced slots on a circle around the evader that shrinks as
     their spread around it becomes even, then close in.
@@ -120,6 +129,10 @@ def encircle(
         ``wide_radius``. The default, the even gap, makes the threshold shrink with ``N``: with eight pursuers
         near the wall the arc the ring leaves closed plus one spacing (about 120 degrees) is more than twice the
         even 45, so there the ring never tightens (:func:`encircle_wall_wide` sets :data:`THREE_PURSUER_GAP`).
+    :param pinned_within: where the evader is within this distance (m) of the wall, measure the spread on the open
+        arc instead (:func:`open_arc_unevenness`), so that the ring closes on an evader pressed against the wall;
+        default: nowhere. Over the whole circle the closed arc is a gap no pursuer can fill, and an evader that
+        stays at the wall (``static``, which runs straight into it) is never captured.
     """
     n_pursuers = pursuer_poses.shape[1]
     rel = pursuer_poses[..., :2] - evader_pose[:, None, :2]
@@ -132,9 +145,15 @@ def encircle(
     slot = base[:, None] + rank * even
     sorted_angle = np.take_along_axis(angle, order, axis=1)
     gaps = np.diff(np.concatenate([sorted_angle, sorted_angle[:, :1] + 2.0 * np.pi], axis=1), axis=1)
-    unevenness = np.clip((gaps.max(axis=1) - even) / (even if reference_gap is None else reference_gap), 0.0, 1.0)
+    unit = even if reference_gap is None else reference_gap
+    unevenness = np.clip((gaps.max(axis=1) - even) / unit, 0.0, 1.0)
     if wide_radius is None:
         wide_radius = wide_ring_radius(config)
+    if pinned_within is not None:
+        pinned = np.linalg.norm(evader_pose[:, :2], axis=1) > config.arena_radius - pinned_within
+        reach = config.arena_radius - config.agent_radius
+        on_arc = open_arc_unevenness(angle, evader_pose, wide_radius, reach, unit)
+        unevenness = np.where(pinned, on_arc, unevenness)
     tight = 0.5 * config.capture_distance
     radius = tight + (wide_radius - tight) * unevenness
     if open_arc:
@@ -159,15 +178,42 @@ def open_arc_slots(
     :param slot: ``[B, N]`` the slots of the whole ring.
     """
     n_pursuers = angle.shape[1]
-    distance = np.linalg.norm(evader_pose[:, :2], axis=1)
-    outward = np.arctan2(evader_pose[:, 1], evader_pose[:, 0])
-    cos_beta = (reach**2 - distance**2 - radius**2) / np.maximum(2.0 * distance * radius, 1e-9)
-    beta = np.arccos(np.clip(cos_beta, -1.0, 1.0))
+    outward, beta = closed_arc(evader_pose, radius, reach)
     from_wall = np.mod(angle - outward[:, None], 2.0 * np.pi)
     rank = np.argsort(np.argsort(from_wall, axis=1), axis=1)
     open_arc = 2.0 * np.pi - 2.0 * beta
     on_arc = outward[:, None] + beta[:, None] + open_arc[:, None] * (rank + 0.5) / n_pursuers
     return np.where((beta > 0.0)[:, None], on_arc, slot)
+
+
+def closed_arc(evader_pose: np.ndarray, radius: np.ndarray | float, reach: float) -> tuple[np.ndarray, np.ndarray]:
+    """The evader's outward direction ``phi`` ``[B]`` and the half-angle ``beta`` ``[B]`` of the arc of its ring
+    (radius ``radius``) that lies beyond the disc of radius ``reach``: ``cos(beta) = (reach^2 - |e|^2 - radius^2) /
+    (2 |e| radius)``, 0 where the ring is inside (:func:`open_arc_slots`)."""
+    distance = np.linalg.norm(evader_pose[:, :2], axis=1)
+    outward = np.arctan2(evader_pose[:, 1], evader_pose[:, 0])
+    cos_beta = (reach**2 - distance**2 - radius**2) / np.maximum(2.0 * distance * radius, 1e-9)
+    return outward, np.arccos(np.clip(cos_beta, -1.0, 1.0))
+
+
+def open_arc_unevenness(
+    angle: np.ndarray, evader_pose: np.ndarray, wide_radius: float, reach: float, unit: float
+) -> np.ndarray:
+    """``[B]`` how far the pursuers' spread is from the open-arc slots of a ring of ``wide_radius``: in the
+    pursuers' order counted from the wall, each gap between neighbours against the arc's spacing
+    ``s = (2 pi - 2 beta) / N`` and the gap across the wall against the closed arc plus one, ``2 beta + s``; the
+    largest excess in units of ``unit``, clipped to [0, 1] (:func:`encircle`'s ``pinned_within``).
+
+    :param angle: ``[B, N]`` the pursuers' bearings from the evader.
+    """
+    n_pursuers = angle.shape[1]
+    outward, beta = closed_arc(evader_pose, wide_radius, reach)
+    spacing = (2.0 * np.pi - 2.0 * beta) / n_pursuers
+    from_wall = np.sort(np.mod(angle - outward[:, None], 2.0 * np.pi), axis=1)
+    along = np.diff(from_wall, axis=1).max(axis=1, initial=0.0)
+    across = 2.0 * np.pi - (from_wall[:, -1] - from_wall[:, 0])
+    excess = np.maximum(along - spacing, across - 2.0 * beta - spacing) / unit
+    return np.clip(excess, 0.0, 1.0)
 
 
 def encircle_soft(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
@@ -208,6 +254,24 @@ def encircle_wall_wide(pursuer_poses: np.ndarray, evader_pose: np.ndarray, confi
     )
 
 
+def encircle_wall_pinned(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
+    """:func:`encircle_wall_wide` that also closes in on an evader pinned against the wall (within
+    :data:`PINNED_WALL_DISTANCE`): there its spread is measured on the ring's open arc (``pinned_within``), the
+    closed arc no longer counting as a gap. Elsewhere it is :func:`encircle_wall_wide` exactly. Against the
+    ``static`` evader (straight on into the wall, where it stays) it captures 100% where
+    :func:`encircle_wall_wide` captures 17% (docs/experiments.md, session 19)."""
+    return encircle(
+        pursuer_poses,
+        evader_pose,
+        config,
+        wide_radius=wide_ring_radius(config, WIDE_RING_TURNING_RADII),
+        full_turn_error=WIDE_FULL_TURN_ERROR,
+        open_arc=True,
+        reference_gap=THREE_PURSUER_GAP,
+        pinned_within=PINNED_WALL_DISTANCE,
+    )
+
+
 #: Scripted pursuer policies selectable by name.
 SCRIPTED_POLICIES: dict[str, PursuerPolicyFn] = {
     "pure_pursuit": pure_pursuit,
@@ -215,6 +279,7 @@ SCRIPTED_POLICIES: dict[str, PursuerPolicyFn] = {
     "encircle_soft": encircle_soft,
     "encircle_wall": encircle_wall,
     "encircle_wall_wide": encircle_wall_wide,
+    "encircle_wall_pinned": encircle_wall_pinned,
 }
 
 

@@ -18,7 +18,14 @@ from pursuit_evasion.scripted import WIDE_FULL_TURN_ERROR, WIDE_RING_TURNING_RAD
 
 
 def encircle_wall_arc(
-    pursuers, evader, config, mode="arc", factor=WIDE_RING_TURNING_RADII, turn=WIDE_FULL_TURN_ERROR, reference=None
+    pursuers,
+    evader,
+    config,
+    mode="arc",
+    factor=WIDE_RING_TURNING_RADII,
+    turn=WIDE_FULL_TURN_ERROR,
+    reference=None,
+    near=None,
 ):
     n = pursuers.shape[1]
     rel = pursuers[..., :2] - evader[:, None, :2]
@@ -44,10 +51,10 @@ def encircle_wall_arc(
         from_wall = np.sort(np.mod(angle - outward[:, None], 2.0 * np.pi), axis=1)
         along = np.diff(from_wall, axis=1)
         across = 2.0 * np.pi - (from_wall[:, -1] - from_wall[:, 0])
-        excess = np.maximum(
-            (along.max(axis=1, initial=0.0) - spacing) / spacing, (across - 2.0 * beta - spacing) / spacing
-        )
-        unevenness = np.where(beta > 0.0, np.clip(excess, 0.0, 1.0), unevenness)
+        unit = spacing if reference is None else reference
+        excess = np.maximum((along.max(axis=1, initial=0.0) - spacing) / unit, (across - 2.0 * beta - spacing) / unit)
+        at_wall = beta > 0.0 if near is None else distance > config.arena_radius - near
+        unevenness = np.where(at_wall, np.clip(excess, 0.0, 1.0), unevenness)
     radius = tight + (wide - tight) * unevenness
     slot = open_arc_slots(angle, slot, evader, radius, reach)
     target = evader[:, None, :2] + radius[:, None, None] * np.stack([np.cos(slot), np.sin(slot)], axis=-1)
