@@ -5,6 +5,7 @@ in hardware tests."""
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
@@ -243,15 +244,17 @@ def encircle_wall_wide(pursuer_poses: np.ndarray, evader_pose: np.ndarray, confi
     tightens near the wall (with eight, the even gap's units kept it wide there, and a residual policy trained on it
     lost an episode of 500 to a stalemate by the wall). With 4-8 pursuers it captures 99.6-100% in condition 3, in
     10.2-17.6 s where the even gap's units took 20.7-33.3 s."""
-    return encircle(
-        pursuer_poses,
-        evader_pose,
-        config,
-        wide_radius=wide_ring_radius(config, WIDE_RING_TURNING_RADII),
-        full_turn_error=WIDE_FULL_TURN_ERROR,
-        open_arc=True,
-        reference_gap=THREE_PURSUER_GAP,
-    )
+    return encircle(pursuer_poses, evader_pose, config, **_wide_ring(config))
+
+
+def _wide_ring(config: ArenaConfig) -> dict[str, Any]:
+    """:func:`encircle`'s arguments for :func:`encircle_wall_wide` (and :func:`encircle_wall_pinned`)."""
+    return {
+        "wide_radius": wide_ring_radius(config, WIDE_RING_TURNING_RADII),
+        "full_turn_error": WIDE_FULL_TURN_ERROR,
+        "open_arc": True,
+        "reference_gap": THREE_PURSUER_GAP,
+    }
 
 
 def encircle_wall_pinned(pursuer_poses: np.ndarray, evader_pose: np.ndarray, config: ArenaConfig) -> np.ndarray:
@@ -260,16 +263,7 @@ def encircle_wall_pinned(pursuer_poses: np.ndarray, evader_pose: np.ndarray, con
     closed arc no longer counting as a gap. Elsewhere it is :func:`encircle_wall_wide` exactly. Against the
     ``static`` evader (straight on into the wall, where it stays) it captures 100% where
     :func:`encircle_wall_wide` captures 17% (docs/experiments.md, session 19)."""
-    return encircle(
-        pursuer_poses,
-        evader_pose,
-        config,
-        wide_radius=wide_ring_radius(config, WIDE_RING_TURNING_RADII),
-        full_turn_error=WIDE_FULL_TURN_ERROR,
-        open_arc=True,
-        reference_gap=THREE_PURSUER_GAP,
-        pinned_within=PINNED_WALL_DISTANCE,
-    )
+    return encircle(pursuer_poses, evader_pose, config, **_wide_ring(config), pinned_within=PINNED_WALL_DISTANCE)
 
 
 #: Scripted pursuer policies selectable by name.
