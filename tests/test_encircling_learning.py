@@ -51,7 +51,7 @@ def test_the_from_scratch_encircling_configuration_learns_to_capture_in_conditio
 @pytest.mark.slow
 def test_the_shipped_residual_configuration_keeps_its_base_through_its_first_actor_updates(tmp_path):
     """The shipped encircling agent's configuration (trained_agents/encircle-c3: a residual on the scripted
-    encircle_wall_wide, the critics' burn-in to env step 30k, action_l2: 1), seed 1, 35k env steps (6,250 gradient
+    encircle_wall_pinned, the critics' burn-in to env step 30k, action_l2: 1), seed 1, 35k env steps (6,250 gradient
     steps, the last 1,250 with actor updates; 2-4 minutes), evaluated every 5k on 100 condition-3 episodes: the base
     with the random initial residual captures 100% (the study's seeds 0-3 all do), and the first actor updates must
     keep it at >= 97% (the study's seeds 0-2: 100% at 35k, where their best models come from). A residual that moves

@@ -58,13 +58,13 @@ def test_shipped_agent_captures_on_the_simulated_fleet(agent):
     assert [r.status for r in results] == ["captured", "captured"]
 
 
-def test_the_shipped_encircler_drives_eight_pursuers_through_the_episode_its_first_base_lost():
+def test_the_wide_encircler_drives_eight_pursuers_through_the_episode_its_first_base_lost():
     """docs/experiments.md, session 19: with 8 pursuers, condition 3's protocol episode 61 was a stalemate by the wall
     while ``encircle_wall_wide`` measured its largest gap in units of the even gap (45 degrees); in units of three
     pursuers' even gap the agent captures all 500 episodes with 4-8 pursuers."""
     from pursuit_evasion.config import make_config
     from sb3_maddpg.application.evaluation import run_episodes
 
-    policy = load_pursuer_policy(AGENTS / "encircle-c3" / "model.zip")
+    policy = load_pursuer_policy(AGENTS / "encircle-c3-wide" / "model.zip")
     outcomes = run_episodes(policy, make_config(3, n_pursuers=8), n_episodes=62, seed=0)
     assert outcomes.captured.all(), np.flatnonzero(~outcomes.captured)

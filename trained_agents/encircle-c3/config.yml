@@ -6,7 +6,7 @@ PursuitEvasion-Encircle-C3-v0:
   critic_burn_in: 5000
   critic_learning_rate: 0.0003
   env_kwargs:
-    base_policy: encircle_wall_wide
+    base_policy: encircle_wall_pinned
     condition: 3+1+1
     evader: voronoi+flee
     evader_training_scale: 0.5

@@ -1,12 +1,12 @@
-# Encircling study (docs/experiments.md), run "standard_obs-matd3-cond311-shared-short-pink-residual-wide-burnin-l2-1-90k":
-# standard_obs_matd3_cond311_shared_short_pink_residual_wall_burnin_l2_1_90k.yml (the shipped encircle-c3's
-# configuration) with one change, the base: encircle_wall_wide (encircle_wall with a ring of 8 evader turning radii
-# while the spread is uneven and a full turn at 126 degrees). Why: on encircle_wall the residual keeps flee (99-100%)
-# in the seeds that meet item 3 but holds 4-8 pursuers in two seeds of six; encircle_wall_wide alone captures 100% in
-# conditions 1-3 and 99.4-100% with 4-8 pursuers (500 episodes), 92% against flee. The question: does the residual
-# keep that base's figures while it learns?
+# Encircling study (docs/experiments.md, session 19), run "standard_obs-matd3-cond311-shared-short-pink-residual-pinned-burnin-l2-1-90k"; shipped as trained_agents/encircle-c3 (seed 1):
+# standard_obs_matd3_cond311_shared_short_pink_residual_wide_burnin_l2_1_90k.yml (the configuration of encircle-c3-wide,
+# the shipped encircle-c3 of sessions 18-19) with one change, the base: encircle_wall_pinned (encircle_wall_wide that also closes in on an evader
+# pinned against the wall). Why: the encirclers never capture the static evader, which runs straight into the wall and
+# stays there (encircle_wall_wide 17.4%, the shipped residual 17.0%); encircle_wall_pinned captures it in 100% and is
+# encircle_wall_wide exactly on every Voronoi episode of the protocol. The question: does the residual on it keep the
+# shipped configuration's figures and add the static evader?
 #
-#   sb3-maddpg train zoo_configs/encircle_study/standard_obs_matd3_cond311_shared_short_pink_residual_wide_burnin_l2_1_90k.yml --seed 0 --eval-freq 5000 --eval-episodes 100 --eval-condition 3 1 2
+#   sb3-maddpg train zoo_configs/encircle_study/standard_obs_matd3_cond311_shared_short_pink_residual_pinned_burnin_l2_1_90k.yml --seed 0 --eval-freq 5000 --eval-episodes 100 --eval-condition 3 1 2
 PursuitEvasion-Encircle-C3-v0:
   n_timesteps: 90000
   policy: MlpPolicy
@@ -35,4 +35,4 @@ PursuitEvasion-Encircle-C3-v0:
     observation: standard
     evader: voronoi+flee
     condition: 3+1+1
-    base_policy: encircle_wall_wide
+    base_policy: encircle_wall_pinned

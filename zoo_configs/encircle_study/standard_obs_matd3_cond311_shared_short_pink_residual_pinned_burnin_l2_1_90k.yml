@@ -1,6 +1,6 @@
-# Encircling study (docs/experiments.md, session 19), run "standard_obs-matd3-cond311-shared-short-pink-residual-pinned-burnin-l2-1-90k":
-# standard_obs_matd3_cond311_shared_short_pink_residual_wide_burnin_l2_1_90k.yml (the shipped encircle-c3's
-# configuration) with one change, the base: encircle_wall_pinned (encircle_wall_wide that also closes in on an evader
+# Encircling study (docs/experiments.md, session 19), run "standard_obs-matd3-cond311-shared-short-pink-residual-pinned-burnin-l2-1-90k"; shipped as trained_agents/encircle-c3 (seed 1):
+# standard_obs_matd3_cond311_shared_short_pink_residual_wide_burnin_l2_1_90k.yml (the configuration of encircle-c3-wide,
+# the shipped encircle-c3 of sessions 18-19) with one change, the base: encircle_wall_pinned (encircle_wall_wide that also closes in on an evader
 # pinned against the wall). Why: the encirclers never capture the static evader, which runs straight into the wall and
 # stays there (encircle_wall_wide 17.4%, the shipped residual 17.0%); encircle_wall_pinned captures it in 100% and is
 # encircle_wall_wide exactly on every Voronoi episode of the protocol. The question: does the residual on it keep the

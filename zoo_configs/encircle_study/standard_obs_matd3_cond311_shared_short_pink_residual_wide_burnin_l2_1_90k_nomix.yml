@@ -1,6 +1,6 @@
 # Encircling study (docs/experiments.md, session 19), run "standard_obs-matd3-cond311-shared-short-pink-residual-wide-burnin-l2-1-90k-nomix":
-# standard_obs_matd3_cond311_shared_short_pink_residual_wide_burnin_l2_1_90k.yml (the shipped encircle-c3's
-# configuration) with one change: every training arena on the Voronoi evader (evader: voronoi), none on flee. Why:
+# standard_obs_matd3_cond311_shared_short_pink_residual_wide_burnin_l2_1_90k.yml (the configuration of encircle-c3-wide,
+# the shipped encircle-c3 of sessions 18-19) with one change: every training arena on the Voronoi evader (evader: voronoi), none on flee. Why:
 # the issue's item 4 asks for the Voronoi figures with and without the evader mixture the shipped configuration
 # trains with; session 5 measured it only on a from-scratch configuration. The question: does the residual need the
 # flee arenas for its flee figure (93.4-97.8% with them; its base alone 92.0%), and what do they cost on Voronoi?
