@@ -53,8 +53,9 @@ def test_the_shipped_residual_configuration_keeps_its_base_through_its_first_act
     """The shipped encircling agent's configuration (trained_agents/encircle-c3: a residual on the scripted
     encircle_wall_pinned, the critics' burn-in to env step 30k, action_l2: 1), seed 1, 35k env steps (6,250 gradient
     steps, the last 1,250 with actor updates; 2-4 minutes), evaluated every 5k on 100 condition-3 episodes: the base
-    with the random initial residual captures 100% (the study's seeds 0-3 all do), and the first actor updates must
-    keep it at >= 97% (the study's seeds 0-2: 100% at 35k, where their best models come from). A residual that moves
+    with the random initial residual captures 100% (the study's six seeds all do), and the first actor updates must
+    keep it at >= 97% (the study's six seeds: 100% at 35k, where three of their best models come from; session 19
+    ran it: passed in 1.7 minutes). A residual that moves
     before its critic knows the base, or without its penalty, drifts off it: without the burn-in the soft residual
     fell to 3% within 625 updates (session 16)."""
     rates = _eval_capture_rates(AGENTS / "encircle-c3" / "train_config.yml", tmp_path / "run", 35000, 1, 5000)

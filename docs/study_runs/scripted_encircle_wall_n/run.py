@@ -9,7 +9,8 @@ mode, and the reference gap as a number of pursuers whose even gap it is, or ``n
 Outputs (each line: captured / episodes, mean time to capture, share of captures within 10 m of the wall):
 ``run_library_seed2000.txt`` (made with session 18's library, so ``circle:none``), ``run_reference3_seed2000.txt``
 (the tuning starts), ``run_reference3_seed0.txt`` (the protocol's starts) and ``run_reference3_seed1000.txt`` (fresh
-starts), each for the base and the shipped ``trained_agents/encircle-c3/model.zip`` on it.
+starts), each for the base and the then shipped ``trained_agents/encircle-c3/model.zip`` on it (now
+``trained_agents/encircle-c3-wide/model.zip``).
 """
 
 import sys
