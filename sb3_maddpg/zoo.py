@@ -29,7 +29,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from sb3_maddpg.application.policies import ObservationNormalizer, TrainedScenario, record_scenario
+from sb3_maddpg.application.policies import record_env_scenario
 from sb3_maddpg.maddpg import MADDPG
 
 __all__ = [
@@ -58,10 +58,7 @@ class ZooMADDPG(MADDPG):
 
     def _setup_model(self) -> None:
         super()._setup_model()
-        if self.env is not None and self.env.has_attr("pursuit_evasion_scenario"):
-            scenario = TrainedScenario(**self.env.get_attr("pursuit_evasion_scenario", indices=[0])[0])
-            normalizes = ObservationNormalizer.of(self.get_vec_normalize_env()) is not None
-            record_scenario(self, scenario, normalizes_observations=normalizes)
+        record_env_scenario(self)
 
 
 def register_maddpg() -> None:

@@ -83,7 +83,9 @@ def test_every_front_says_what_a_policy_trained_on_it_reads_and_adds_to():
     expected = {"observation": "standard", "reward": "encircle", "base_policy": "encircle_soft", "observe_base": True}
     kwargs = {"observation": "standard", "base_policy": "encircle_soft", "observe_base": True}
     assert PursuitEvasionEnv(**kwargs).pursuit_evasion_scenario == expected
-    assert PursuitEvasionVecEnv(n_envs=2, **kwargs).pursuit_evasion_scenario == expected
+    vec_env = PursuitEvasionVecEnv(n_envs=2, **kwargs)
+    assert vec_env.pursuit_evasion_scenario == expected
+    assert vec_env.get_attr("pursuit_evasion_scenario") == [expected, expected]  # how the trainers read it
     assert PursuitEvasionParallelEnv(**kwargs).pursuit_evasion_scenario == expected
     assert PursuitEvasionEnv().pursuit_evasion_scenario == {
         "observation": "paper",

@@ -152,9 +152,10 @@ def encircle(
         wide_radius = wide_ring_radius(config)
     if pinned_within is not None:
         pinned = np.linalg.norm(evader_pose[:, :2], axis=1) > config.arena_radius - pinned_within
-        reach = config.arena_radius - config.agent_radius
-        on_arc = open_arc_unevenness(angle, evader_pose, wide_radius, reach, unit)
-        unevenness = np.where(pinned, on_arc, unevenness)
+        if pinned.any():  # rare: the base runs every simulator step
+            reach = config.arena_radius - config.agent_radius
+            on_arc = open_arc_unevenness(angle, evader_pose, wide_radius, reach, unit)
+            unevenness = np.where(pinned, on_arc, unevenness)
     tight = 0.5 * config.capture_distance
     radius = tight + (wide_radius - tight) * unevenness
     if open_arc:

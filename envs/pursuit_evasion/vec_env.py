@@ -217,7 +217,14 @@ class PursuitEvasionVecEnv(SimulatorFront, VecEnv):
         for i in self._indices(indices):
             if attr_name in self._attributes:
                 result.append(self._attributes[attr_name][i])
-            elif attr_name in ("config", "render_mode", "observation_space", "action_space", "simulator"):
+            elif attr_name in (
+                "config",
+                "render_mode",
+                "observation_space",
+                "action_space",
+                "simulator",
+                "pursuit_evasion_scenario",
+            ):
                 result.append(getattr(self, attr_name))
             else:
                 raise AttributeError(f"PursuitEvasionVecEnv arenas have no attribute {attr_name!r}")

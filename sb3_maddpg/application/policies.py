@@ -56,6 +56,7 @@ __all__ = [
     "trained_scenario",
     "scenario_of_entry",
     "SCENARIO_ATTRIBUTE",
+    "record_env_scenario",
     "record_scenario",
     "recorded_scenario",
     "training_env_base",
@@ -537,6 +538,20 @@ def record_scenario(model: Any, scenario: TrainedScenario, normalizes_observatio
         "normalizes_observations": bool(normalizes_observations),
     }
     setattr(model, SCENARIO_ATTRIBUTE, record)
+
+
+def record_env_scenario(model: Any) -> bool:
+    """:func:`record_scenario` of what ``model``'s env reports (every front's ``pursuit_evasion_scenario``, reached
+    through ``VecEnv.get_attr``), and whether its env normalises the observations: how ``sb3-maddpg train`` and the
+    zoo's :class:`~sb3_maddpg.zoo.ZooMADDPG` record a model's scenario. Returns ``False`` (nothing recorded) for a
+    model without an env or on an env that is not a pursuit-evasion front."""
+    env = model.get_env()
+    if env is None or not env.has_attr("pursuit_evasion_scenario"):
+        return False
+    scenario = TrainedScenario(**env.get_attr("pursuit_evasion_scenario", indices=[0])[0])
+    normalizes = ObservationNormalizer.of(model.get_vec_normalize_env()) is not None
+    record_scenario(model, scenario, normalizes_observations=normalizes)
+    return True
 
 
 def recorded_scenario(model_path: str | Path) -> TrainedScenario | None:

@@ -56,8 +56,7 @@ from sb3_maddpg.application.policies import (
     ModelPursuerPolicy,
     ObservationNormalizer,
     ScriptedPursuerPolicy,
-    record_scenario,
-    scenario_of_entry,
+    record_env_scenario,
     training_env_base,
 )
 from sb3_maddpg.application.run_config import (
@@ -903,12 +902,12 @@ def _learn(
     return TrainResult(run_dir, checkpoint.steps, interrupted, final, eval_cb.best if eval_cb else best)
 
 
-def _record_scenario(model: Any, run_config: RunConfig) -> None:
-    """Record the run's scenario on the model (:func:`~sb3_maddpg.application.policies.record_scenario`), saved with
-    every zip, so that a model handed over without config.yml still knows its observation, base and normalisation."""
-    scenario = scenario_of_entry(run_config.env_id, run_config.hyperparams, run_config.source)
-    normalizes = ObservationNormalizer.of(model.get_vec_normalize_env()) is not None
-    record_scenario(model, scenario, normalizes_observations=normalizes)
+def _record_scenario(model: Any) -> None:
+    """Record the training env's scenario on the model (:func:`~sb3_maddpg.application.policies.record_env_scenario`),
+    saved with every zip, so that a model handed over without config.yml still knows its observation, base and
+    normalisation."""
+    if not record_env_scenario(model):
+        raise RuntimeError("the training env reports no pursuit_evasion_scenario")
 
 
 def _new_model(run_config: RunConfig, seed: int, device: str, verbose: int, run_dir: Path) -> Any:
@@ -930,7 +929,7 @@ def _new_model(run_config: RunConfig, seed: int, device: str, verbose: int, run_
         **kwargs,
     )
     attach_warmup_policy(model, run_config)
-    _record_scenario(model, run_config)
+    _record_scenario(model)
     return model
 
 
@@ -1115,7 +1114,7 @@ def resume_training(
         raise ConfigError(f"{run_dir}: no checkpoint loads: {'; '.join(failures)}")
     model.set_random_seed(session_seed)
     attach_warmup_policy(model, run_config)
-    _record_scenario(model, run_config)
+    _record_scenario(model)
     _mark_killed_session(run, checkpoint.steps)
     _restore_records(run_dir, checkpoint.steps)
     run["sessions"].append(
